@@ -1,0 +1,75 @@
+"""Argument checks shared by the public numerical functions.
+
+Errors name the argument and the shape or value it got, in the spirit of
+statsmodels' ``array_like``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+
+
+def as_series(x, name: str = "x", *, min_length: int = 2, ndim: int = 2) -> np.ndarray:
+    """Return ``x`` as a finite float64 array of shape ``(T, C)`` (or ``(T,)``).
+
+    Parameters
+    ----------
+    x : array_like
+        A series: ``(T,)`` is taken as one channel when ``ndim == 2``.
+    name : str
+        Argument name used in error messages.
+    min_length : int
+        Smallest accepted T.
+    ndim : {1, 2}
+        Dimensionality of the returned array.
+
+    Raises
+    ------
+    ParameterError
+        Not numeric, wrong number of dimensions, too short, NaN or infinite values.
+    """
+    try:
+        arr = np.asarray(x, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected a numeric array, got {type(x).__name__}") from None
+    if ndim == 2 and arr.ndim == 1:
+        arr = arr[:, None]
+    if arr.ndim != ndim:
+        raise ParameterError(f"{name}: expected a {ndim}-D array, got shape {arr.shape}")
+    if arr.shape[0] < min_length:
+        raise ParameterError(
+            f"{name}: needs at least {min_length} time steps, got shape {arr.shape}"
+        )
+    if ndim == 2 and arr.shape[1] < 1:
+        raise ParameterError(f"{name}: has no channels, shape {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        raise ParameterError(
+            f"{name}: contains NaN or infinite values (first at index {tuple(int(i) for i in bad)}), shape {arr.shape}"
+        )
+    return arr
+
+
+def positive_int(value, name: str, *, minimum: int = 1) -> int:
+    """Validate an integer option that must be ``>= minimum``."""
+    try:
+        iv = int(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected an integer, got {value!r}") from None
+    if iv != value and not isinstance(value, (int, np.integer)):
+        raise ParameterError(f"{name}: expected an integer, got {value!r}")
+    if iv < minimum:
+        raise ParameterError(f"{name}: must be >= {minimum}, got {iv}")
+    return iv
+
+
+def positive_float(value, name: str) -> float:
+    try:
+        fv = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected a number, got {value!r}") from None
+    if not np.isfinite(fv) or fv <= 0:
+        raise ParameterError(f"{name}: must be a positive finite number, got {value!r}")
+    return fv
