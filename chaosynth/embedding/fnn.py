@@ -1,0 +1,341 @@
+"""Embedding dimension: false nearest neighbours (Kennel et al. 1992) and Cao (1997).
+
+Both sweep the dimension d = 1..D while keeping the pairwise distances of the
+delay vectors *incremental*: going from d to d+1 adds one coordinate to every
+distance instead of recomputing it.  Many short series (the pixels of a patch)
+are processed together as one ``(n, m, m)`` array, chunked to bound memory;
+long single series (> ``dense_limit`` samples) use a kd-tree instead.
+
+Conventions: the d-dimensional delay vector of point i is
+``[x_i, x_{i+tau}, ..., x_{i+(d-1) tau}]``; the test at d needs ``x_{i+d tau}``, so
+it uses points ``i < T - d tau``.  Neighbours closer in time than the Theiler
+window ``|i - j| <= w`` are excluded.  Duplicate points (zero distance) never
+give NaN: in the FNN test a zero-distance neighbour is false exactly when the
+new coordinate differs; Cao's method skips zero-distance neighbours (as Cao
+suggests) by taking the nearest neighbour at a positive distance.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from chaosynth.errors import ParameterError
+from chaosynth.validation import as_series
+
+DIM_RULES = ("fnn-threshold", "fnn-minimum", "cao-saturation", "cao-maximum", "constant", "too-short")
+
+_CHUNK_ELEMENTS = 1_500_000  # float32 per (n, T, T) block: ~6 MB, cache-friendly
+
+
+@dataclass(frozen=True)
+class DimensionCurves:
+    """Per-series curves over d = 1..D.
+
+    Attributes
+    ----------
+    fnn : np.ndarray [shape=(N, D)]
+        Fraction of false nearest neighbours going from d to d+1 (FNN sweep), NaN
+        where not computed (too few points, or stopped early).
+    e1, e2 : np.ndarray [shape=(N, D)]
+        Cao's E1(d) and E2(d) (Cao sweep); NaN where not computed.
+    """
+
+    fnn: np.ndarray | None = None
+    e1: np.ndarray | None = None
+    e2: np.ndarray | None = None
+
+
+def _check(x, lags, max_dim, theiler):
+    x = np.asarray(x, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[None, :]
+    if x.ndim != 2:
+        raise ParameterError(f"x: expected shape (n_series, n_samples), got {x.shape}")
+    as_series(x.T, "x", min_length=4)
+    n, t = x.shape
+    lags = np.broadcast_to(np.asarray(lags, dtype=np.int64), (n,)).copy()
+    if (lags < 1).any():
+        raise ParameterError(f"lags: must all be >= 1, got minimum {lags.min()}")
+    max_dim = int(max_dim)
+    if max_dim < 1:
+        raise ParameterError(f"max_dim: must be >= 1, got {max_dim}")
+    if theiler is None:
+        th = lags.copy()
+    else:
+        th = np.broadcast_to(np.asarray(theiler, dtype=np.int64), (n,)).copy()
+        if (th < 0).any():
+            raise ParameterError("theiler: must be >= 0")
+    return x, lags, max_dim, th
+
+
+def _stats(x, lag, d, m, nn, dist, norm, scale, rtol, atol):
+    """FNN fraction and Cao terms at dimension d for points 0..m-1 of each series."""
+    i = np.arange(m)
+    new_i = x[:, d * lag + i]
+    new_j = np.take_along_axis(x[:, d * lag :], nn, axis=1)
+    delta = np.abs(new_i - new_j)
+    if norm == "euclidean":
+        r2 = dist  # squared distance in d dims
+        false = (delta**2 > rtol**2 * r2) | ((r2 + delta**2) > (atol * scale[:, None]) ** 2)
+        false &= ~((r2 == 0) & (delta == 0))
+        return false.mean(axis=1), None, None
+    # max norm (Cao)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        a = np.maximum(dist, delta) / dist
+    ok = dist > 0
+    e = np.where(ok, a, 0.0).sum(axis=1) / np.maximum(ok.sum(axis=1), 1)
+    estar = delta.mean(axis=1)
+    e = np.where(ok.any(axis=1), e, np.nan)
+    return None, e, estar
+
+
+def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below):
+    """Incremental all-pairs sweep for a block of series sharing ``lag``.
+
+    With ``e[i, j] = (x_i - x_j)^2`` (or ``|x_i - x_j|`` for the max norm), the
+    d-dimensional distance is ``D_d[i, j] = D_{d-1}[i, j] (+|max) e[i + (d-1) tau,
+    j + (d-1) tau]``: one shifted view of ``e`` per dimension, no recomputation.
+    Distances are float32 (only the *choice* of the nearest neighbour depends on
+    them; the test statistics use the float64 samples).  Pairs inside the Theiler
+    window, and points that drop out as d grows, are +inf.
+    """
+    n, t = x.shape
+    out_a = np.full((n, max_dim), np.nan)
+    out_b = np.full((n, max_dim), np.nan)
+    scale = x.std(axis=1)
+    m0 = t - lag
+    if m0 < 2:
+        return out_a, out_b
+    xf = x.astype(np.float32)
+    e = xf[:, :, None] - xf[:, None, :]
+    if norm == "euclidean":
+        np.square(e, out=e)
+    else:
+        np.abs(e, out=e)
+    idx = np.arange(m0)
+    dist = e[:, :m0, :m0].copy()
+    dist[:, np.abs(idx[:, None] - idx[None, :]) <= theiler] = np.inf
+    alive = np.arange(n)
+    m_prev = m0
+    for d in range(1, max_dim + 1):
+        m = t - d * lag
+        if m < 2 or alive.size == 0:
+            break
+        if d > 1:
+            s0 = (d - 1) * lag
+            inc = e[:, s0 : s0 + m, s0 : s0 + m]
+            if norm == "euclidean":
+                dist[:, :m, :m] += inc
+            else:
+                np.maximum(dist[:, :m, :m], inc, out=dist[:, :m, :m])
+        dist[:, :, m:m_prev] = np.inf  # points without an (d+1)-th coordinate
+        m_prev = m
+        rows = dist[:, :m, :]
+        cand = rows if norm == "euclidean" else np.where(rows > 0, rows, np.inf)  # Cao skips duplicates
+        nn = cand.argmin(axis=2)
+        nd = np.take_along_axis(rows, nn[:, :, None], axis=2)[:, :, 0].astype(np.float64)
+        if not np.isfinite(nd).all():
+            break  # some point has no admissible neighbour: too short for d
+        xa = x[alive]
+        frac, ed, estar = _stats(xa, lag, d, m, nn, nd, norm, scale[alive], rtol, atol)
+        if norm == "euclidean":
+            out_a[alive, d - 1] = frac
+            if stop_below is not None:
+                keep = ~(frac < stop_below)
+                if not keep.all():
+                    alive, dist, e = alive[keep], dist[keep], e[keep]
+        else:
+            out_a[alive, d - 1] = ed
+            out_b[alive, d - 1] = estar
+    return out_a, out_b
+
+
+def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers=1):
+    """kd-tree sweep for one long series."""
+    t = x1.size
+    out_a = np.full(max_dim, np.nan)
+    out_b = np.full(max_dim, np.nan)
+    scale = np.array([x1.std()])
+    p = np.inf if norm == "max" else 2
+    for d in range(1, max_dim + 1):
+        m = t - d * lag
+        if m < 2 * theiler + 3:
+            break
+        pts = np.stack([x1[k * lag : k * lag + m] for k in range(d)], axis=1)
+        tree = cKDTree(pts)
+        nn = np.full(m, -1)
+        nd = np.zeros(m)
+        todo = np.arange(m)
+        k = min(m, theiler // 2 + 4)
+        while todo.size:
+            dd, ii = tree.query(pts[todo], k=k, p=p, workers=workers)
+            dd = np.atleast_2d(dd.reshape(todo.size, -1))
+            ii = np.atleast_2d(ii.reshape(todo.size, -1))
+            ok = np.abs(ii - todo[:, None]) > theiler
+            if norm == "max":
+                ok &= dd > 0
+            got = ok.any(axis=1)
+            first = ok.argmax(axis=1)
+            sel = todo[got]
+            nn[sel] = ii[got, first[got]]
+            nd[sel] = dd[got, first[got]]
+            todo = todo[~got]
+            if k >= m:
+                break
+            k = min(m, 2 * k)
+        valid = nn >= 0
+        if not valid.all():
+            nn = np.where(valid, nn, 0)
+        dist = nd**2 if norm == "euclidean" else nd
+        frac, e, estar = _stats(x1[None, :], lag, d, m, nn[None, :], dist[None, :], norm, scale, rtol, atol)
+        if norm == "euclidean":
+            out_a[d - 1] = frac[0]
+            if stop_below is not None and frac[0] < stop_below:
+                break
+        else:
+            out_a[d - 1] = e[0]
+            out_b[d - 1] = estar[0]
+    return out_a, out_b
+
+
+def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit):
+    x, lags, max_dim, th = _check(x, lags, max_dim, theiler)
+    n, t = x.shape
+    out_a = np.full((n, max_dim), np.nan)
+    out_b = np.full((n, max_dim), np.nan)
+    if t > dense_limit:
+        for s in range(n):
+            out_a[s], out_b[s] = _sweep_tree(x[s], lags[s], max_dim, th[s], norm, rtol, atol, stop_below)
+        return out_a, out_b
+    for key in sorted(set(zip(lags.tolist(), th.tolist()))):
+        members = np.flatnonzero((lags == key[0]) & (th == key[1]))
+        chunk = max(1, _CHUNK_ELEMENTS // (t * t))
+        for c in range(0, members.size, chunk):
+            sel = members[c : c + chunk]
+            a, b = _sweep_dense(x[sel], key[0], max_dim, key[1], norm, rtol, atol, stop_below)
+            out_a[sel], out_b[sel] = a, b
+    return out_a, out_b
+
+
+def false_nearest_neighbours(
+    x,
+    lags,
+    max_dim: int = 10,
+    *,
+    rtol: float = 10.0,
+    atol: float = 2.0,
+    theiler=None,
+    stop_below: float | None = None,
+    dense_limit: int = 1500,
+) -> np.ndarray:
+    """Fraction of false nearest neighbours for d = 1..max_dim (Kennel et al.).
+
+    A neighbour j of i in d dimensions (Euclidean distance R_d) is false when the
+    (d+1)-th coordinate separates them: ``|x_{i+d tau} - x_{j+d tau}| > rtol R_d``
+    (distance-ratio test) or ``sqrt(R_d^2 + delta^2) > atol sigma`` (attractor-size
+    test, sigma the series' standard deviation).
+
+    Parameters
+    ----------
+    x : np.ndarray [shape=(N, T)] or [shape=(T,)]
+    lags : int or np.ndarray [shape=(N,)]
+        Delay of each series.
+    max_dim : int
+        Largest dimension D tested.
+    rtol, atol : float
+        Kennel's tolerances (10 and 2, as nolitsa and DelayEmbeddings.jl).
+    theiler : int or np.ndarray [shape=(N,)], optional
+        Theiler window w; default the series' lag.
+    stop_below : float, optional
+        Stop a series once its fraction falls below this (later entries NaN);
+        the results up to there are unchanged.
+    dense_limit : int
+        Series longer than this use a kd-tree, shorter ones the batched
+        all-pairs sweep.
+
+    Returns
+    -------
+    np.ndarray [shape=(N, max_dim)]
+        ``out[:, d-1]`` is the false fraction at dimension d; NaN where the
+        series is too short for d (fewer than two points) or stopped.
+    """
+    frac, _ = _run(x, lags, max_dim, theiler, "euclidean", rtol, atol, stop_below, dense_limit)
+    return frac
+
+
+def cao_curves(x, lags, max_dim: int = 10, *, theiler=None, dense_limit: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+    """Cao's E1(d) and E2(d) for d = 1..max_dim - 1 (max norm).
+
+    Returns
+    -------
+    e1, e2 : np.ndarray [shape=(N, max_dim - 1)]
+        ``E1(d) = E(d+1) / E(d)``; ``E2(d) = E*(d+1) / E*(d)``.  E1 saturates near
+        1 at the embedding dimension; E2 stays near 1 for every d on noise.
+    """
+    e, estar = _run(x, lags, max_dim, theiler, "max", 0.0, 0.0, None, dense_limit)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        e1 = e[:, 1:] / e[:, :-1]
+        e2 = estar[:, 1:] / estar[:, :-1]
+    return e1, e2
+
+
+@dataclass(frozen=True)
+class DimChoice:
+    """Chosen dimensions and the rule that chose each (one of :data:`DIM_RULES`)."""
+
+    dims: np.ndarray
+    rules: np.ndarray
+
+
+def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant=None) -> DimChoice:
+    """First d whose false fraction is below ``threshold`` (``fnn-threshold``).
+
+    When no d reaches it, the d of the smallest fraction (``fnn-minimum``); a
+    series with no computable d gets 1 (``too-short``); constant series 1.
+    """
+    fnn = np.atleast_2d(fnn)
+    n = fnn.shape[0]
+    dims = np.ones(n, dtype=np.int64)
+    rules = np.full(n, "fnn-threshold", dtype=object)
+    below = fnn < threshold
+    hit = below.any(axis=1)
+    dims[hit] = below[hit].argmax(axis=1) + 1
+    miss = ~hit
+    finite = np.isfinite(fnn).any(axis=1)
+    sel = miss & finite
+    if sel.any():
+        dims[sel] = np.nanargmin(fnn[sel], axis=1) + 1
+        rules[sel] = "fnn-minimum"
+    rules[miss & ~finite] = "too-short"
+    if constant is not None:
+        dims[np.asarray(constant)] = 1
+        rules[np.asarray(constant)] = "constant"
+    return DimChoice(dims=dims, rules=rules.astype(str))
+
+
+def choose_dim_cao(e1: np.ndarray, *, threshold: float = 0.1, constant=None) -> DimChoice:
+    """First d with ``E1(d) >= 1 - threshold`` (``cao-saturation``).
+
+    Otherwise the d of the largest E1 (``cao-maximum``); constant series 1.
+    """
+    e1 = np.atleast_2d(e1)
+    n = e1.shape[0]
+    dims = np.ones(n, dtype=np.int64)
+    rules = np.full(n, "cao-saturation", dtype=object)
+    sat = e1 >= 1.0 - threshold
+    hit = sat.any(axis=1)
+    dims[hit] = sat[hit].argmax(axis=1) + 1
+    miss = ~hit
+    finite = np.isfinite(e1).any(axis=1)
+    sel = miss & finite
+    if sel.any():
+        dims[sel] = np.nanargmax(e1[sel], axis=1) + 1
+        rules[sel] = "cao-maximum"
+    rules[miss & ~finite] = "too-short"
+    if constant is not None:
+        dims[np.asarray(constant)] = 1
+        rules[np.asarray(constant)] = "constant"
+    return DimChoice(dims=dims, rules=rules.astype(str))
