@@ -1,0 +1,436 @@
+"""Nadaraya-Watson kernel regression in a multivariate delay embedding (paper eq. 5-6).
+
+The next state follows the weighted displacement of the nearest neighbours on
+the attractor:
+
+    z_{t+1} = sum_k w_k (y_{k+1} + pull * (z_t - y_k))
+
+``pull = 1`` is the paper's ``sum_k w_k (y_{k+1} - y_k + z_t)``; ``pull < 1``
+draws the state back toward the neighbours' successors, i.e. onto the
+attractor (``pull = 0`` is plain regression of the successor).
+
+Distance scale.  The bandwidth ``h`` is measured in units of the attractor's
+typical spacing ``s``: the median distance from a training row to its nearest
+training row outside the Theiler window.  Weights are
+``K(||z - y_k|| / (h s))``, so the same ``h`` works for data in [0, 1], in degrees
+or in grey levels, and for any embedding width.  Gaussian weights are computed
+relative to the nearest neighbour (``exp(-(u_k^2 - u_1^2) / 2)``), so they never
+underflow to 0/0 when every neighbour is far.
+
+Consistent delays (``consistent=True``, default).  A predicted row has one new
+sample per channel (its newest coordinate); every other coordinate is a delayed
+copy of a value already known or predicted.  The consistent mode predicts only
+the new samples and rebuilds the row from the history, so a row never disagrees
+with its own past.  ``consistent=False`` iterates the full predicted row as in
+the paper.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chaosynth.embedding.delay import DelayLayout, cap_layout, embed
+from chaosynth.embedding.estimate import EmbeddingEstimate, estimate_embedding
+from chaosynth.errors import ParameterError
+from chaosynth.neighbours import pairwise_sq_dists, smallest_k
+from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.validation import as_series, positive_float, positive_int
+
+KERNELS = ("gaussian", "epanechnikov")
+STANDARDIZE = ("channel", "global", "none")
+K_GRID = (1, 2, 3, 5, 8, 12, 20)
+H_GRID = (0.125, 0.25, 0.5, 1.0, 2.0, 4.0)
+
+
+def kernel_weights(d2: np.ndarray, scale2: np.ndarray | float, kernel: str) -> np.ndarray:
+    """Normalised kernel weights along the last axis.
+
+    Parameters
+    ----------
+    d2 : np.ndarray [shape=(..., k)]
+        Squared distances of the k neighbours.
+    scale2 : float or np.ndarray [shape=(...)]
+        ``(h s)^2``.
+    kernel : {"gaussian", "epanechnikov"}
+
+    Returns
+    -------
+    np.ndarray [shape=(..., k)]
+        Non-negative, summing to 1 along the last axis.
+    """
+    scale2 = np.asarray(scale2, dtype=np.float64)
+    u2 = d2 / np.maximum(scale2[..., None] if scale2.ndim else scale2, 1e-300)
+    if kernel == "gaussian":
+        w = np.exp(-0.5 * (u2 - u2.min(axis=-1, keepdims=True)))
+    else:
+        w = np.maximum(1.0 - u2, 0.0)
+        empty = w.sum(axis=-1) <= 0
+        if np.any(empty):
+            # No neighbour inside the support: widen this query's bandwidth to
+            # just beyond its farthest neighbour.
+            far = u2.max(axis=-1, keepdims=True) * (1.0 + 1e-6)
+            w = np.where(empty[..., None], np.maximum(1.0 - u2 / np.maximum(far, 1e-300), 0.0), w)
+            still = w.sum(axis=-1) <= 0
+            if np.any(still):
+                w = np.where(still[..., None], 1.0, w)
+    return w / w.sum(axis=-1, keepdims=True)
+
+
+def attractor_scale(rows: np.ndarray, *, theiler: int = 1, max_points: int = 1000) -> float:
+    """Median distance from a row to its nearest row outside the Theiler window.
+
+    Up to ``max_points`` evenly spaced rows are used as queries (deterministic).
+    Returns 1e-9 of the attractor's spread when most rows have an exact
+    duplicate, and 1.0 for degenerate input (all rows equal).
+    """
+    n = rows.shape[0]
+    q = np.unique(np.linspace(0, n - 1, min(n, max_points)).round().astype(np.int64))
+    d2 = pairwise_sq_dists(rows[q], rows)
+    band = np.abs(q[:, None] - np.arange(n)[None, :]) <= theiler
+    d2[band] = np.inf
+    nn = d2.min(axis=1)
+    nn = nn[np.isfinite(nn)]
+    if nn.size == 0:
+        return 1.0
+    s = float(np.sqrt(np.median(nn)))
+    if s <= 0:
+        # The trajectory repeats exactly (a whole-sample period): its spacing is
+        # 0, so any neighbour at a positive distance is far away relative to it.
+        spread = float(np.sqrt(np.mean(np.var(rows, axis=0)) * rows.shape[1]))
+        s = 1e-9 * spread if spread > 0 else 1.0
+    return s
+
+
+@register("kernel")
+class KernelPredictor:
+    """Chaotic phase-space model: delay embedding + Nadaraya-Watson regression.
+
+    Parameters
+    ----------
+    neighbours : int
+        N_n, neighbours used per prediction.
+    bandwidth : float
+        h, in units of the attractor spacing (see module docstring); paper 0.5.
+    kernel : {"gaussian", "epanechnikov"}
+    lags, dims : int or sequence of int, optional
+        Fixed delay / dimension (one, or one per channel); estimated otherwise.
+    max_lag, max_dim, dim_method, fnn_threshold :
+        Passed to :func:`chaosynth.embedding.estimate_embedding`.
+    univariate : bool
+        Embed and predict every channel on its own (the paper's comparison).
+    consistent : bool
+        Keep delay coordinates consistent with known values (module docstring).
+    pull : float
+        In [0, 1]; 1 is the paper's update.
+    auto : bool
+        Choose ``neighbours`` and ``bandwidth`` by leave-one-out one-step error on
+        the training rows (grid :data:`K_GRID` x :data:`H_GRID`).
+    standardize : {"channel", "global", "none"}
+        Scale channels before embedding: each to unit variance (mixed units,
+        e.g. mocap), all by one common factor, or not at all.
+    clip : float or None
+        Predicted samples are kept within the training range widened by this
+        fraction of it on each side (a guard against blow-up); None disables.
+    max_span_fraction : float
+        Cap of the embedding span as a fraction of the input length.
+    theiler : int
+        Window (in rows) excluded around a row when measuring the attractor
+        spacing and in leave-one-out tuning.
+    estimate : EmbeddingEstimate, optional
+        Precomputed lags/dims (overrides estimation).
+    branch : bool
+        Keep to one branch of the future: each neighbour's proposal
+        ``y_{k+1} + pull (z - y_k)`` is down-weighted by the kernel of its
+        distance to the nearest neighbour's proposal (a bilateral weight), so
+        neighbours whose futures split (a ramp's wrap, two ways a flame can
+        flicker) are not averaged into a blend that neither would produce.
+        When all proposals agree it changes nothing.
+    local_linear : bool
+        Beyond the paper: add a weighted ridge regression of the neighbours'
+        successors on their offsets from the query (a local linear map fitted in
+        the k-dimensional span of the neighbours, solved as a k x k system, so it
+        costs little in thousands of dimensions).  Corrects the first-order bias
+        of the plain weighted mean that makes a limit cycle's phase drift.
+    ridge : float
+        Ridge of the local linear fit, relative to the trace of the neighbours'
+        weighted Gram matrix.
+    """
+
+    name = "kernel"
+
+    def __init__(
+        self,
+        *,
+        neighbours: int = 8,
+        bandwidth: float = 0.5,
+        kernel: str = "gaussian",
+        lags=None,
+        dims=None,
+        max_lag: int | None = None,
+        max_dim: int = 10,
+        dim_method: str = "fnn",
+        fnn_threshold: float = 0.05,
+        univariate: bool = False,
+        consistent: bool = True,
+        pull: float = 1.0,
+        auto: bool = False,
+        standardize: str = "channel",
+        clip: float | None = 0.1,
+        max_span_fraction: float = 0.34,
+        theiler: int = 1,
+        estimate: EmbeddingEstimate | None = None,
+        branch: bool = True,
+        local_linear: bool = False,
+        ridge: float = 1e-3,
+        seed: int = 0,
+    ):
+        self.neighbours = positive_int(neighbours, "neighbours")
+        self.bandwidth = positive_float(bandwidth, "bandwidth")
+        if kernel not in KERNELS:
+            raise ParameterError(f"kernel: must be one of {KERNELS}, got {kernel!r}")
+        if standardize not in STANDARDIZE:
+            raise ParameterError(f"standardize: must be one of {STANDARDIZE}, got {standardize!r}")
+        pull = float(pull)
+        if not 0.0 <= pull <= 1.0:
+            raise ParameterError(f"pull: must be in [0, 1], got {pull}")
+        self.kernel = kernel
+        self.lags, self.dims = lags, dims
+        self.max_lag, self.max_dim = max_lag, int(max_dim)
+        self.dim_method, self.fnn_threshold = dim_method, float(fnn_threshold)
+        self.univariate = bool(univariate)
+        self.consistent = bool(consistent)
+        self.pull = pull
+        self.auto = bool(auto)
+        self.standardize = standardize
+        self.clip = None if clip is None else float(clip)
+        self.max_span_fraction = float(max_span_fraction)
+        self.theiler = int(theiler)
+        self.estimate = estimate
+        self.branch = bool(branch)
+        self.local_linear = bool(local_linear)
+        self.ridge = float(ridge)
+        self.seed = seed
+
+    # ------------------------------------------------------------------ fit
+    def fit(self, x) -> "KernelPredictor":
+        """Estimate the embedding of ``x [shape=(T, C)]`` and store its attractor."""
+        x = as_series(x, "x", min_length=8)
+        t, c = x.shape
+        self.n_frames_, self.n_channels_ = t, c
+        self.x_ = x
+        est = self.estimate
+        if est is None:
+            est = estimate_embedding(
+                x, lags=self.lags, dims=self.dims, max_lag=self.max_lag, max_dim=self.max_dim,
+                dim_method=self.dim_method, fnn_threshold=self.fnn_threshold, keep_curves=False,
+            )
+        elif est.lags.shape != (c,):
+            raise ParameterError(f"estimate: has {est.lags.size} channels, x has shape {x.shape}")
+        self.estimate_ = est
+        active = ~est.constant
+        if not active.any():
+            # Nothing moves: every forecast is the constant frame.
+            self.active_ = active
+            self.layout_ = None
+            return self
+        self.active_ = active
+        xa = x[:, active]
+        self.mean_ = xa.mean(axis=0)
+        if self.standardize == "channel":
+            sd = xa.std(axis=0)
+            self.sd_ = np.where(sd > 0, sd, 1.0)
+        elif self.standardize == "global":
+            self.sd_ = np.full(xa.shape[1], max(float(xa.std()), 1e-12))
+        else:
+            self.sd_ = np.ones(xa.shape[1])
+        z = (xa - self.mean_) / self.sd_
+        self.z_ = z
+        lo, hi = z.min(axis=0), z.max(axis=0)
+        if self.clip is not None:
+            pad = self.clip * (hi - lo)
+            self.lo_, self.hi_ = lo - pad, hi + pad
+        layout = DelayLayout(est.lags[active], est.dims[active])
+        min_rows = min(t - 2, max(self.neighbours + 3, 6))
+        layout, self.cap_ = cap_layout(layout, t, min_rows=min_rows, max_span_fraction=self.max_span_fraction)
+        if layout.n_rows(t) < 3:
+            raise ParameterError(
+                f"x: {t} time steps leave fewer than 3 embedding rows; give a longer input"
+            )
+        self.layout_ = layout
+        rows = embed(z, layout)
+        self.rows_ = rows
+        self.cand_ = rows[:-1]
+        self.succ_ = rows[1:]
+        self.centre_ = self.cand_.mean(axis=0)
+        cc = self.cand_ - self.centre_
+        self.cand_c_ = cc
+        if self.univariate:
+            self.block_starts_ = layout.block_starts
+            self.cand_norm_ = np.add.reduceat(cc * cc, self.block_starts_, axis=1)
+            self.scale_ = np.array([
+                attractor_scale(self.cand_[:, s : s + d], theiler=self.theiler)
+                for s, d in zip(layout.block_starts, layout.dims)
+            ])
+        else:
+            self.cand_norm_ = np.einsum("ij,ij->i", cc, cc)
+            self.scale_ = attractor_scale(self.cand_, theiler=self.theiler)
+        self.neighbours_ = min(self.neighbours, self.cand_.shape[0])
+        self.bandwidth_ = self.bandwidth
+        if self.auto:
+            self.neighbours_, self.bandwidth_, self.loo_table_ = self._tune()
+        return self
+
+    def _tune(self):
+        """Leave-one-out one-step error over the K x H grid (multivariate distances)."""
+        cand, succ = self.cand_, self.succ_
+        n = cand.shape[0]
+        newest = self.layout_.newest_columns
+        d2 = pairwise_sq_dists(cand)
+        w_loo = max(self.theiler, 1)
+        idx = np.arange(n)
+        d2[np.abs(idx[:, None] - idx[None, :]) <= w_loo] = np.inf
+        kmax = min(max(K_GRID), n - 2 * w_loo - 1)
+        if kmax < 1:
+            return self.neighbours_, self.bandwidth_, {}
+        nb, nd2 = smallest_k(d2, kmax)
+        ok = np.isfinite(nd2).all(axis=1)
+        nb, nd2 = nb[ok], nd2[ok]
+        q = idx[ok]
+        target = succ[q][:, newest]
+        zq = cand[q][:, newest]
+        y1 = succ[:, newest][nb]  # (m, kmax, C)
+        y0 = cand[:, newest][nb]
+        table = {}
+        best = (np.inf, self.neighbours_, self.bandwidth_)
+        for k in K_GRID:
+            if k > kmax:
+                break
+            for h in H_GRID:
+                w = kernel_weights(nd2[:, :k], (h * self.scale_) ** 2, self.kernel)
+                pred = np.einsum("mk,mkc->mc", w, y1[:, :k] + self.pull * (zq[:, None, :] - y0[:, :k]))
+                err = float(np.mean((pred - target) ** 2))
+                table[(k, h)] = err
+                if err < best[0] - 1e-12:
+                    best = (err, k, h)
+        return best[1], best[2], table
+
+    # ------------------------------------------------------------- forecast
+    def _neighbours(self, z: np.ndarray):
+        """Indices (k,) or (k, C) and squared distances of the nearest candidates."""
+        zc = z - self.centre_
+        if self.univariate:
+            diff = self.cand_c_ - zc
+            d2 = np.add.reduceat(diff * diff, self.block_starts_, axis=1)  # (R, C)
+            k = self.neighbours_
+            part = np.argpartition(d2, k - 1, axis=0)[:k] if k < d2.shape[0] else np.broadcast_to(
+                np.arange(d2.shape[0])[:, None], d2.shape).copy()
+            vals = np.take_along_axis(d2, part, axis=0)
+            return part, vals
+        d2 = self.cand_norm_ + zc @ zc - 2.0 * (self.cand_c_ @ zc)
+        np.maximum(d2, 0.0, out=d2)
+        idx, vals = smallest_k(d2[None, :], self.neighbours_)
+        return idx[0], vals[0]
+
+    def _weights(self, d2):
+        if self.univariate:
+            return kernel_weights(d2.T, (self.bandwidth_ * self.scale_) ** 2, self.kernel).T  # (k, C)
+        return kernel_weights(d2, (self.bandwidth_ * self.scale_) ** 2, self.kernel)
+
+    def _local_linear(self, z, idx, w, prop, mean_prop):
+        """Correction ``J (z - ybar)`` of a weighted local linear fit (dual form)."""
+        y0 = self.cand_[idx]
+        ybar = w @ y0
+        a = np.sqrt(w)[:, None] * (y0 - ybar)  # (k, P)
+        r = np.sqrt(w)[:, None] * (prop - mean_prop)  # residual proposals
+        g = a @ a.T
+        lam = self.ridge * max(np.trace(g), 1e-300)
+        coef = np.linalg.solve(g + lam * np.eye(g.shape[0]), a @ (z - ybar))
+        return r.T @ coef
+
+    def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
+        """Iterate the model ``steps`` times from frame ``start`` of the training series.
+
+        Returns
+        -------
+        np.ndarray [shape=(steps, C)]
+            Row 0 predicts frame ``start + 1``; units of the training series.
+        """
+        steps = check_steps(steps)
+        start = check_start(start, self.n_frames_)
+        return self._run(self.x_[: start + 1], steps, "start")
+
+    def forecast_from(self, history, steps: int) -> np.ndarray:
+        """Iterate the model from the last state of an arbitrary ``history``.
+
+        Parameters
+        ----------
+        history : np.ndarray [shape=(n, C)]
+            At least ``span + 1`` samples in the training units (e.g. the true
+            past of a held-out point).
+        steps : int
+
+        Returns
+        -------
+        np.ndarray [shape=(steps, C)]
+        """
+        steps = check_steps(steps)
+        history = as_series(history, "history", min_length=1)
+        if history.shape[1] != self.n_channels_:
+            raise ParameterError(
+                f"history: expected {self.n_channels_} channels, got shape {history.shape}"
+            )
+        return self._run(history, steps, "history")
+
+    def _run(self, past: np.ndarray, steps: int, what: str) -> np.ndarray:
+        n0, c = past.shape
+        out = np.empty((steps, c))
+        out[:] = past[-1]
+        self.trajectory_ = None
+        if self.layout_ is None or steps == 0:
+            return out
+        layout = self.layout_
+        s = layout.span
+        if n0 <= s:
+            if what == "start":
+                raise ParameterError(
+                    f"start: frame {n0 - 1} precedes the first full embedding state (frame {s}); choose start >= {s}"
+                )
+            raise ParameterError(f"history: needs at least {s + 1} samples for this embedding, got {n0}")
+        newest = layout.newest_columns
+        cols, chans = layout.column_offset, layout.column_channel
+        hist = np.empty((n0 + steps, layout.n_channels))
+        hist[:n0] = (past[:, self.active_] - self.mean_) / self.sd_
+        z = hist[n0 - 1 + cols, chans]
+        traj = np.empty((steps, layout.width))
+        ar = np.arange(layout.width)
+        for i in range(steps):
+            idx, d2 = self._neighbours(z)
+            w = self._weights(d2)
+            if self.univariate:
+                ic = idx[:, chans]  # (k, width): each column uses its channel's neighbours
+                prop = self.succ_[ic, ar] + self.pull * (z[None, :] - self.cand_[ic, ar])
+                full = np.sum(w[:, chans] * prop, axis=0)
+            else:
+                prop = self.succ_[idx] + self.pull * (z[None, :] - self.cand_[idx])
+                if self.branch and prop.shape[0] > 1:
+                    dp = prop - prop[np.argmax(w)]
+                    pd2 = np.einsum("ij,ij->i", dp, dp)
+                    w = w * kernel_weights(pd2, (self.bandwidth_ * self.scale_) ** 2, self.kernel)
+                    w = w / w.sum()
+                full = w @ prop
+                if self.local_linear and prop.shape[0] > 1:
+                    full = full + self._local_linear(z, idx, w, prop, full)
+            new = full[newest]
+            if self.clip is not None:
+                np.clip(new, self.lo_, self.hi_, out=new)
+            tnew = n0 + i
+            hist[tnew] = new
+            if self.consistent:
+                z = hist[tnew + cols, chans]
+            else:
+                full[newest] = new
+                z = full
+            traj[i] = z
+        self.trajectory_ = traj
+        out[:, self.active_] = hist[n0:] * self.sd_ + self.mean_
+        return out
