@@ -1,0 +1,169 @@
+"""Gait metrics on joint positions (metres, Y up, ground X–Z) for evaluating synthesised walks."""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from chaosynth.errors import ParameterError
+from chaosynth.validation import positive_float
+
+#: Joints forming each foot (ankle, ball, toe tip): left, right.
+FEET = (("ltibia", "lfoot", "ltoes"), ("rtibia", "rfoot", "rtoes"))
+
+
+def _positions(positions) -> np.ndarray:
+    p = np.asarray(positions, dtype=np.float64)
+    if p.ndim != 3 or p.shape[2] != 3 or p.shape[0] < 1:
+        raise ParameterError(f"positions: expected shape (T, J, 3), got {p.shape}")
+    return p
+
+
+def _groups(joint_names: Sequence[str], feet) -> list[list[int]]:
+    names = list(joint_names)
+    out = []
+    for group in feet:
+        group = (group,) if isinstance(group, str) else tuple(group)
+        missing = [g for g in group if g not in names]
+        if missing:
+            raise ParameterError(f"feet: joints {missing} are not in joint_names")
+        out.append([names.index(g) for g in group])
+    return out
+
+
+def foot_heights(positions, joint_names: Sequence[str], feet=FEET) -> np.ndarray:
+    """Height of the lowest point of each foot.
+
+    Parameters
+    ----------
+    positions : np.ndarray [shape=(T, J, 3)]
+        From :func:`~chaosynth.mocap.skeleton.forward_kinematics` (metres, Y up).
+    joint_names : sequence of str [length J]
+    feet : sequence of (str or sequence of str)
+        Joints of each foot; default left then right (ankle, ball, toe tip).
+
+    Returns
+    -------
+    np.ndarray [shape=(T, len(feet))]
+        Minimum Y over each foot's joints.
+    """
+    p = _positions(positions)
+    if len(joint_names) != p.shape[1]:
+        raise ParameterError(f"joint_names: {len(joint_names)} names for {p.shape[1]} joints")
+    return np.stack([p[:, g, 1].min(axis=1) for g in _groups(joint_names, feet)], axis=1)
+
+
+def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0) -> float:
+    """Dominant period of a signal from the highest autocorrelation peak.
+
+    Pass one foot's height (:func:`foot_heights` column) to get the stride
+    period; both feet together give the step period (half of it).
+
+    Parameters
+    ----------
+    height_signal : np.ndarray [shape=(T,)] or [shape=(T, k)]
+        With several columns their normalised autocorrelations are averaged.
+    fps : float
+    min_period, max_period : float
+        Seconds; the peak is searched between these lags.
+
+    Returns
+    -------
+    float
+        Period in seconds (parabolic interpolation between lags), or ``nan``
+        when the autocorrelation has no positive peak in the range.
+    """
+    fps = positive_float(fps, "fps")
+    x = np.asarray(height_signal, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[:, None]
+    if x.ndim != 2 or len(x) < 4 or not np.all(np.isfinite(x)):
+        raise ParameterError(f"height_signal: expected a finite (T,) or (T, k) array with T >= 4, got shape {x.shape}")
+    if not 0 < min_period < max_period:
+        raise ParameterError(f"min_period, max_period: need 0 < min < max, got {min_period}, {max_period}")
+    x = x - x.mean(axis=0)
+    n = len(x)
+    spec = np.fft.rfft(x, n=2 * n, axis=0)
+    ac = np.fft.irfft(np.abs(spec) ** 2, axis=0)[:n]
+    energy = ac[0]
+    ok = energy > 0
+    if not np.any(ok):
+        return float("nan")
+    r = (ac[:, ok] / energy[ok]).mean(axis=1)
+    lo = max(1, int(np.floor(min_period * fps)))
+    hi = min(n - 2, int(np.ceil(max_period * fps)))
+    if hi <= lo:
+        return float("nan")
+    k = np.arange(lo, hi + 1)
+    peaks = k[(r[k] > r[k - 1]) & (r[k] >= r[k + 1]) & (r[k] > 0)]
+    if len(peaks) == 0:
+        return float("nan")
+    best = peaks[np.argmax(r[peaks])]
+    a, b, c = r[best - 1], r[best], r[best + 1]
+    denom = a - 2 * b + c
+    shift = 0.5 * (a - c) / denom if denom != 0 else 0.0
+    return float((best + shift) / fps)
+
+
+def forward_speed(positions, fps: float, *, joint: int = 0) -> float:
+    """Net horizontal speed of a joint (default the root) over the clip, in m/s.
+
+    Straight-line distance between the first and last frame on the X–Z plane
+    divided by the duration (under-estimates the path speed of curved walks).
+
+    Parameters
+    ----------
+    positions : np.ndarray [shape=(T, J, 3)]
+    fps : float
+    joint : int
+    """
+    fps = positive_float(fps, "fps")
+    p = _positions(positions)
+    if len(p) < 2:
+        raise ParameterError("positions: needs at least 2 frames")
+    d = p[-1, joint, [0, 2]] - p[0, joint, [0, 2]]
+    return float(np.hypot(*d) * fps / (len(p) - 1))
+
+
+def foot_skating(
+    positions, joint_names: Sequence[str], fps: float, *, feet=("lfoot", "rfoot"), contact: float = 0.02,
+    window: float = 1.0,
+) -> float:
+    """Mean horizontal speed (m/s) of foot joints while they are on the ground.
+
+    A joint is in contact on frames where its height is within ``contact``
+    metres of its lowest height over a centred window of ``window`` seconds
+    (a local floor: the CMU floors are tilted by about 1°, so a clip-wide
+    minimum would miss the plants at one end).  Horizontal velocity is the
+    central difference of X and Z.  All contact frames of all listed joints
+    are pooled.  The default joints are the balls of the feet; the real walk
+    07_01 gives about 0.12 m/s, a sliding synthetic walk much more.
+
+    Parameters
+    ----------
+    positions : np.ndarray [shape=(T, J, 3)]
+    joint_names : sequence of str [length J]
+    fps : float
+    feet : sequence of (str or sequence of str)
+    contact : float
+        Metres above the local minimum height.
+    window : float
+        Seconds.
+    """
+    fps = positive_float(fps, "fps")
+    contact = positive_float(contact, "contact")
+    window = positive_float(window, "window")
+    p = _positions(positions)
+    if len(p) < 3:
+        raise ParameterError("positions: needs at least 3 frames")
+    idx = sorted({i for g in _groups(joint_names, feet) for i in g})
+    q = p[:, idx]
+    speed = np.linalg.norm(np.gradient(q[..., [0, 2]], axis=0), axis=-1) * fps
+    h = q[..., 1]
+    half = max(1, int(round(window * fps / 2)))
+    padded = np.pad(h, ((half, half), (0, 0)), mode="edge")
+    floor = sliding_window_view(padded, 2 * half + 1, axis=0).min(axis=-1)
+    mask = h <= floor + contact
+    return float(speed[mask].mean())
