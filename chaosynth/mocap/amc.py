@@ -54,7 +54,9 @@ class Motion:
         vals = np.asarray(self.values, dtype=np.float64)
         c = self.skeleton.n_channels
         if vals.ndim != 2 or vals.shape[1] != c:
-            raise ParameterError(f"values: expected shape (T, {c}) for skeleton {self.skeleton.source}, got {vals.shape}")
+            raise ParameterError(
+                f"values: expected shape (T, {c}) for skeleton {self.skeleton.source}, got {vals.shape}"
+            )
         self.values = vals
         if not self.bone_order:
             self.bone_order = (ROOT,) + self.skeleton.amc_bone_order

@@ -474,7 +474,8 @@ def _parse(lines: list[str], name: str) -> Skeleton:
         tok = line.split()
         if tok[0].startswith(":"):
             if p.bone is not None:
-                raise p.err(lineno, f"section {tok[0]} inside the bone that starts at line {p.bone['line']} (missing 'end')")
+                start = p.bone["line"]
+                raise p.err(lineno, f"section {tok[0]} inside the bone that starts at line {start} (missing 'end')")
             section = tok[0][1:].lower()
             if section in ("name", "version"):
                 p.meta[section] = " ".join(tok[1:])

@@ -120,7 +120,11 @@ def iter_stick_figure(
     follow: int = 61,
     grid: float = 0.5,
 ) -> Iterator[np.ndarray]:
-    """Yield the frames of :func:`render_stick_figure` one at a time (same arguments)."""
+    """The frames of :func:`render_stick_figure` one at a time (same arguments).
+
+    Arguments are checked and forward kinematics is run before this returns;
+    each frame is drawn when it is asked for.
+    """
     try:
         w, h = (positive_int(v, "size") for v in size)
     except (TypeError, ValueError):
@@ -135,12 +139,16 @@ def iter_stick_figure(
     pos = forward_kinematics(skeleton, values)
     if pos.ndim == 2:
         pos = pos[None]
-    names = joint_names(skeleton)
-    parents = parent_indices(skeleton)
     cam = _Camera(pos, (w, h), azimuth=azimuth, elevation=elevation, distance=distance, fov=fov,
                   projection=projection, follow=follow)  # fmt: skip
+    return _frames(skeleton, pos, cam, (w, h), trail, grid, distance * 2.0)
+
+
+def _frames(skeleton, pos, cam, size, trail, grid, extent) -> Iterator[np.ndarray]:
+    w, h = size
+    names = joint_names(skeleton)
+    parents = parent_indices(skeleton)
     trails = [(names.index(n), c) for n, c in TRAILS if n in names]
-    extent = distance * 2.0
     for t in range(len(pos)):
         img = np.empty((h, w, 3), np.uint8)
         img[:] = BACKGROUND

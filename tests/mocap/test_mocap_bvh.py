@@ -7,7 +7,6 @@ import pytest
 
 from chaosynth.errors import InputError, ParameterError
 from chaosynth.mocap.bvh import UNITS, bvh_forward_kinematics, bvh_motion, read_bvh, write_bvh
-from chaosynth.mocap.skeleton import forward_kinematics
 
 
 def _asf_points_from_bvh(skel, bvh, joints, ends):

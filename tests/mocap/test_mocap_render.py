@@ -60,3 +60,8 @@ def test_single_frame_and_errors(skel07, walk07):
         render_stick_figure(skel07, walk07.values[:2], size=(64,))
     with pytest.raises(ParameterError, match="projection"):
         render_stick_figure(skel07, walk07.values[:2], projection="fisheye")
+
+
+def test_errors_before_iteration(skel07, walk07):
+    with pytest.raises(ParameterError, match="fov"):
+        iter_stick_figure(skel07, walk07.values[:2], fov=0.0)
