@@ -3,8 +3,9 @@
 :class:`MotionEncoding` turns ``values [shape=(T, C)]`` into a stationary
 ``series [shape=(T, K)]``:
 
-* **Heading.**  The root rotation ``R`` (from ``RX RY RZ`` in the root
-  ``axis`` order, see :mod:`chaosynth.mocap.skeleton`) is split as
+* **Heading.**  The root rotation ``R`` (from ``RX RY RZ`` applied in the
+  root ``axis`` order, see :mod:`chaosynth.mocap.skeleton`; for CMU's
+  ``axis XYZ``: ``R = Rz(RZ) @ Ry(RY) @ Rx(RX)``) is split as
   ``R = Ry(yaw) @ Rx(pitch) @ Rz(roll)`` (Y up).  ``yaw = atan2(f_x, f_z)``
   where ``f = R @ (0, 0, 1)`` is the body's forward axis (CMU skeletons face
   +Z at rest): the heading of the forward vector projected on the ground,
