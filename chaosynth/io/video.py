@@ -321,12 +321,15 @@ class _AVSource:
 
 
 class _PNGSource:
-    """A folder of PNG frames, sorted by name (numbers compared as numbers)."""
+    """A folder of PNG frames, sorted by name (numbers compared as numbers; hidden files skipped)."""
 
     def __init__(self, path: Path):
         self.path = path
         try:
-            entries = [p for p in path.iterdir() if p.suffix.lower() in _PNG_SUFFIXES and p.is_file()]
+            entries = [
+                p for p in path.iterdir()
+                if p.suffix.lower() in _PNG_SUFFIXES and not p.name.startswith(".") and p.is_file()
+            ]
         except OSError as exc:
             raise InputError(f"{path}: cannot list folder ({_short(exc)})") from None
         if not entries:
