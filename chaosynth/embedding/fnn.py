@@ -12,7 +12,8 @@ it uses points ``i < T - d tau``.  Neighbours closer in time than the Theiler
 window ``|i - j| <= w`` are excluded.  Duplicate points (zero distance) never
 give NaN: in the FNN test a zero-distance neighbour is false exactly when the
 new coordinate differs; Cao's method skips zero-distance neighbours (as Cao
-suggests) by taking the nearest neighbour at a positive distance.
+suggests) by taking the nearest neighbour at a positive distance.  Distances
+below 1e-6 of the series' standard deviation count as zero.
 """
 
 from __future__ import annotations
@@ -79,8 +80,10 @@ def _stats(x, lag, d, m, nn, dist, norm, scale, rtol, atol):
     delta = np.abs(new_i - new_j)
     if norm == "euclidean":
         r2 = dist  # squared distance in d dims
-        false = (delta**2 > rtol**2 * r2) | ((r2 + delta**2) > (atol * scale[:, None]) ** 2)
-        false &= ~((r2 == 0) & (delta == 0))
+        # Resolution floor: distances below 1e-6 sigma are duplicates (float32
+        # distances and float64 samples disagree below that).
+        eps2 = (1e-6 * scale[:, None]) ** 2
+        false = (delta**2 > rtol**2 * (r2 + eps2)) | ((r2 + delta**2) > (atol * scale[:, None]) ** 2)
         return false.mean(axis=1), None, None
     # max norm (Cao)
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -1,0 +1,35 @@
+# chaosynth developer targets. Everything installs into .venv from this repo's own files.
+PYTHON ?= python3
+VENV   := .venv
+BIN    := $(VENV)/bin
+STAMP  := $(VENV)/.installed
+DEMO   := demo-output
+
+.PHONY: install test demo bench lint clean
+
+install: $(STAMP)
+
+$(STAMP): pyproject.toml
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/python -m pip install --quiet --upgrade pip
+	$(BIN)/python -m pip install --quiet -e ".[test,dask]"
+	touch $(STAMP)
+
+test: install
+	$(BIN)/python -m pytest -q
+
+demo: install
+	mkdir -p $(DEMO)
+	$(BIN)/chaosynth texture samples/tree.avi --frames 204 --gray -o $(DEMO)/tree.synth.mp4 --force
+	$(BIN)/chaosynth texture samples/tree.avi --frames 204 --gray -o $(DEMO)/tree.synth.gif --force --quiet
+	@echo "demo written to $(DEMO)/"
+
+bench: install
+	$(BIN)/python benchmarks/run_all.py
+
+lint: install
+	$(BIN)/python -m pip install --quiet ruff
+	$(BIN)/ruff check chaosynth tests benchmarks
+
+clean:
+	rm -rf $(DEMO) .pytest_cache

@@ -1,0 +1,89 @@
+"""The ``chaosynth`` command group: --config TOML into click's defaults, errors to exit codes."""
+
+from __future__ import annotations
+
+import sys
+import tomllib
+from pathlib import Path
+
+import click
+
+from chaosynth import __version__
+from chaosynth.errors import ChaosynthError
+
+COMMANDS = ("analyze", "series", "texture", "mocap", "evaluate", "batch")
+
+
+def _load_config(ctx: click.Context, _param, value):
+    if value is None:
+        return None
+    p = Path(value)
+    try:
+        data = tomllib.loads(p.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise click.BadParameter(f"{p}: no such file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+        raise click.BadParameter(f"{p}: not valid TOML ({exc})") from None
+    default_map = {}
+    for key, val in data.items():
+        if isinstance(val, dict):
+            default_map[key] = {k.replace("-", "_"): v for k, v in val.items()}
+        else:
+            raise click.BadParameter(
+                f"{p}: top-level key {key!r} must be a table named after a command, e.g. [texture]"
+            )
+    ctx.default_map = {**(ctx.default_map or {}), **default_map}
+    return p
+
+
+class _Group(click.Group):
+    """Lazy subcommands (fast start-up) and one-line errors."""
+
+    def list_commands(self, ctx):
+        return list(COMMANDS)
+
+    def get_command(self, ctx, name):
+        if name not in COMMANDS:
+            return None
+        import importlib
+
+        try:
+            mod = importlib.import_module(f"chaosynth.cli.{name}")
+        except ModuleNotFoundError as exc:
+            if exc.name == f"chaosynth.cli.{name}":
+                return None
+            raise
+        return getattr(mod, "command")
+
+    def invoke(self, ctx):
+        try:
+            return super().invoke(ctx)
+        except ChaosynthError as exc:
+            click.echo(f"Error: {exc}", err=True)
+            ctx.exit(1)
+        except MemoryError:
+            click.echo("Error: out of memory; try a smaller --patch, fewer --jobs or a shorter clip", err=True)
+            ctx.exit(1)
+        except OSError as exc:
+            click.echo(f"Error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), err=True)
+            ctx.exit(1)
+        except KeyboardInterrupt:
+            click.echo("Error: interrupted", err=True)
+            ctx.exit(130)
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["--help"], "max_content_width": 100})
+@click.version_option(__version__, prog_name="chaosynth")
+@click.option("--config", type=click.Path(dir_okay=False), callback=_load_config, is_eager=True, expose_value=False,
+              help="TOML file of defaults: one [command] table each (flags on the command line win).")
+def main():
+    """Make short recordings of repetitive motion last as long as you like.
+
+    Each pixel (or mocap channel) is treated as a time series of a deterministic
+    nonlinear system: delay-embedded into a phase space and continued by kernel
+    regression over its nearest neighbours on the attractor.
+    """
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

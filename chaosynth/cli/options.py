@@ -1,0 +1,134 @@
+"""Options shared by several commands, and small CLI helpers."""
+
+from __future__ import annotations
+
+import json
+import sys
+
+import click
+
+from chaosynth.errors import ParameterError
+
+
+def int_list(value: str | None, name: str) -> tuple[int, ...] | None:
+    """``"3"`` or ``"3,4,5"`` -> tuple of ints (None passes through)."""
+    if value is None:
+        return None
+    try:
+        out = tuple(int(v) for v in str(value).split(",") if v.strip())
+    except ValueError:
+        raise ParameterError(f"{name}: expected an integer or a comma list of integers, got {value!r}") from None
+    if not out or min(out) < 1:
+        raise ParameterError(f"{name}: values must be integers >= 1, got {value!r}")
+    return out
+
+
+quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress or summary on stderr.")
+force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
+json_option = click.option("--json", "as_json", is_flag=True, help="Print exactly one JSON object on stdout.")
+
+
+MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaussian", pull=1.0, local_linear=False)
+
+
+def model_options(f=None, **defaults):
+    """Options of the forecasting model, shared by series, texture, mocap and evaluate.
+
+    Use as ``@model_options`` or ``@model_options(bandwidth=0.25)`` to give a
+    command its own (measured) defaults.
+    """
+    d = {**MODEL_DEFAULTS, **defaults}
+
+    def deco(fn):
+        opts = [
+            click.option("--method", default=d["method"], show_default=True,
+                         help="kernel, or a baseline: lds, lds-stable, lds-noisefree, pca-ar, loop, last, video-texture."),
+            click.option("--neighbours", "-k", type=click.IntRange(min=1), default=d["neighbours"], show_default=True,
+                         help="N_n, neighbours per prediction."),
+            click.option("--bandwidth", "bandwidth", type=click.FloatRange(min=0, min_open=True), default=d["bandwidth"],
+                         show_default=True,
+                         help="Kernel bandwidth in units of the attractor's nearest-neighbour spacing (paper: 0.5)."),
+            click.option("--kernel", type=click.Choice(["gaussian", "epanechnikov"]), default=d["kernel"], show_default=True),
+            click.option("--univariate", is_flag=True, help="Embed each channel alone (the paper's comparison)."),
+            click.option("--lag", default=None, help="Delay: one value or a comma list per channel (default: mutual information)."),
+            click.option("--dim", default=None, help="Dimension: one value or a comma list (default: false nearest neighbours)."),
+            click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default="fnn", show_default=True),
+            click.option("--pull", type=click.FloatRange(0, 1), default=d["pull"], show_default=True,
+                         help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor."),
+            click.option("--local-linear/--no-local-linear", default=d["local_linear"], show_default=True,
+                         help="Local linear correction of the kernel average (beyond the paper)."),
+            click.option("--auto", is_flag=True, help="Choose neighbours and bandwidth by leave-one-out one-step error."),
+            click.option("--seed", type=int, default=0, show_default=True, help="Seed of stochastic baselines."),
+        ]
+        for opt in reversed(opts):
+            fn = opt(fn)
+        return fn
+
+    return deco(f) if f is not None else deco
+
+
+def predict_params(kw: dict, **extra):
+    """Build :class:`PredictParams` from the parsed model options (removing them from ``kw``)."""
+    from chaosynth.params import PredictParams
+
+    fields = dict(
+        method=kw.pop("method"),
+        neighbours=kw.pop("neighbours"),
+        bandwidth=kw.pop("bandwidth"),
+        kernel=kw.pop("kernel"),
+        univariate=kw.pop("univariate"),
+        lags=int_list(kw.pop("lag"), "--lag"),
+        dims=int_list(kw.pop("dim"), "--dim"),
+        dim_method=kw.pop("dim_method"),
+        pull=kw.pop("pull"),
+        local_linear=kw.pop("local_linear"),
+        auto=kw.pop("auto"),
+        seed=kw.pop("seed"),
+    )
+    fields.update(extra)
+    return PredictParams(**fields)
+
+
+def emit_json(obj) -> None:
+    """Write one JSON object on stdout."""
+    click.echo(json.dumps(obj, indent=None, sort_keys=False, default=_json_default))
+
+
+def _json_default(o):
+    import numpy as np
+
+    if isinstance(o, np.integer):
+        return int(o)
+    if isinstance(o, np.floating):
+        return float(o)
+    if isinstance(o, np.ndarray):
+        return o.tolist()
+    return str(o)
+
+
+def info(msg: str, quiet: bool) -> None:
+    if not quiet:
+        click.echo(msg, err=True)
+
+
+class Progress:
+    """A stderr progress bar fed through ``on_progress(done, total)`` callbacks."""
+
+    def __init__(self, label: str, quiet: bool):
+        self.label, self.quiet = label, quiet
+        self._bar = None
+        self._done = 0
+
+    def __call__(self, done: int, total: int) -> None:
+        if self.quiet:
+            return
+        if self._bar is None:
+            self._bar = click.progressbar(length=total, label=self.label, file=sys.stderr)
+            self._bar.__enter__()
+        self._bar.update(done - self._done)
+        self._done = done
+
+    def close(self) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+            self._bar = None

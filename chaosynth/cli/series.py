@@ -1,0 +1,72 @@
+"""``chaosynth series``: forecast a multivariate series jointly."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+import numpy as np
+
+from chaosynth.cli.options import emit_json, force_option, info, json_option, model_options, predict_params, quiet_option
+from chaosynth.errors import InputError
+from chaosynth.io.atomic import check_output
+from chaosynth.io.series import read_series, write_series
+
+
+def load_for_model(path: str, *, min_length: int = 8):
+    """Read a series file and check it can be modelled; errors name the file."""
+    s = read_series(path)
+    name = Path(path).name
+    t, c = s.values.shape
+    if t < min_length:
+        raise InputError(f"{name}: {t} row(s); at least {min_length} time steps are needed to embed a series")
+    rng = np.ptp(s.values, axis=0)
+    const = rng == 0
+    if const.all():
+        raise InputError(f"{name}: every channel is constant; there is no dynamics to model")
+    return s, [s.names[i] for i in np.flatnonzero(const)]
+
+
+@click.command("series")
+@click.argument("input", type=click.Path(dir_okay=False))
+@click.option("--steps", "-n", type=click.IntRange(min=1), required=True, help="New samples to forecast.")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows.")
+@model_options
+@quiet_option
+@force_option
+@json_option
+def command(input, steps, output, quiet, force, as_json, **kw):
+    """Forecast STEPS new samples of every channel of INPUT jointly.
+
+    INPUT is CSV (header optional, one column per channel), NPY, or whitespace
+    text.  The multivariate embedding is used unless --univariate.
+    """
+    t0 = time.perf_counter()
+    params = predict_params(kw)
+    out = check_output(output, force=force, inputs=[input])
+    if out.suffix.lower() not in (".csv", ".npy", ".txt"):
+        raise InputError(f"output {out}: use a .csv, .npy or .txt extension")
+    s, constant = load_for_model(input)
+    for name in constant:
+        info(f"note: channel {name} is constant; it is carried unchanged", quiet)
+    model = params.build().fit(s.values)
+    new = model.forecast(steps)
+    write_series(out, np.vstack([s.values, new]), s.names, header=s.has_header)
+    summary = {"input": str(input), "output": str(out), "rows_in": int(s.values.shape[0]), "steps": steps,
+               "method": params.method, "seconds": round(time.perf_counter() - t0, 3)}
+    est = getattr(model, "estimate_", None)
+    if est is not None:
+        summary["channels"] = [
+            {"name": n, "lag": int(l), "dim": int(d)} for n, l, d in zip(s.names, est.lags, est.dims)
+        ]
+        summary["neighbours"] = int(model.neighbours_) if getattr(model, "layout_", None) is not None else None
+        summary["bandwidth"] = float(model.bandwidth_) if getattr(model, "layout_", None) is not None else None
+        cap = getattr(model, "cap_", None)
+        if cap is not None and cap.n_capped:
+            summary["span_capped_channels"] = cap.n_capped
+            info(f"note: embedding span capped at {cap.max_span} samples for {cap.n_capped} channel(s) (input is short)", quiet)
+    if as_json:
+        emit_json(summary)
+    else:
+        info(f"wrote {out} ({s.values.shape[0]} input + {steps} forecast rows) in {summary['seconds']} s", quiet)

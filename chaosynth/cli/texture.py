@@ -1,0 +1,113 @@
+"""``chaosynth texture``: extend a dynamic-texture clip (read -> synthesize -> write)."""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from chaosynth.cli.options import (
+    Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
+)
+from chaosynth.errors import InputError
+
+#: Measured defaults for textures (BENCHMARKS.md, "Texture settings").
+TEXTURE_MODEL = dict(bandwidth=0.25, neighbours=8)
+MIN_FRAMES = 12
+
+
+def default_output(inp: Path) -> Path:
+    if inp.is_dir():
+        return inp.with_name(inp.name + ".synth")
+    return inp.with_name(f"{inp.stem}.synth{inp.suffix}")
+
+
+@click.command("texture")
+@click.argument("input", type=click.Path())
+@click.option("-o", "--output", type=click.Path(), default=None,
+              help="Output video (.avi/.mkv lossless FFV1, .mp4 H.264, .gif) or a folder of PNGs. "
+                   "Default: <stem>.synth.<ext> next to INPUT.")
+@click.option("--frames", "-n", type=click.IntRange(min=1), required=True, help="Total length of the output in frames.")
+@click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels).")
+@click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
+              help="Overlap of neighbouring patches, feathered (0 = the paper's tiling).")
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
+@click.option("--scheduler", default=None, help="dask.distributed scheduler address, or 'local' for a LocalCluster.")
+@click.option("--gray", is_flag=True, help="Convert colour input to grey.")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, help="Output frame rate (default: the input's).")
+@click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
+@click.option("--continuation-only", is_flag=True, help="Write only the new frames.")
+@click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
+@model_options(**TEXTURE_MODEL)
+@quiet_option
+@force_option
+@json_option
+def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, start, continuation_only, crf,
+            quiet, force, as_json, **kw):
+    """Extend the dynamic texture INPUT to FRAMES frames.
+
+    The output starts with the input clip unchanged and continues it from its
+    last frame (or --start).  Each PATCHxPATCH neighbourhood is one multivariate
+    series (one channel per pixel and colour), embedded and predicted jointly.
+    """
+    from chaosynth.io.atomic import check_output
+    from chaosynth.io.video import VideoWriter, read_video
+    from chaosynth.parallel import make_executor
+    from chaosynth.texture.pipeline import synthesize_texture
+
+    t_start = time.perf_counter()
+    inp = Path(input)
+    out = Path(output) if output else default_output(inp)
+    check_output(out, force=force, inputs=[inp])
+    if overlap >= patch:
+        raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
+    params = predict_params(kw, standardize="none")
+    clip = read_video(inp, gray=gray)
+    t = clip.n_frames
+    if t < 2:
+        raise InputError(f"{inp.name}: has {t} frame(s); a clip needs at least {MIN_FRAMES} frames to model its motion")
+    if t < MIN_FRAMES:
+        raise InputError(f"{inp.name}: {t} frames are too short for the embedding; give at least {MIN_FRAMES}")
+    s = t - 1 if start is None else start
+    if s >= t:
+        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
+    if frames < s + 1:
+        raise InputError(
+            f"--frames {frames} is shorter than the {s + 1} input frames kept; ask for at least {s + 1}"
+        )
+    n_new = frames - (s + 1)
+    info(f"{inp.name}: {t} frames {clip.width}x{clip.height}x{clip.channels} at {clip.fps:g} fps; "
+         f"synthesizing {n_new} frames", quiet)
+    t_read = time.perf_counter()
+    executor, close = make_executor(jobs, scheduler)
+    bar = Progress("patches", quiet)
+    try:
+        new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap, start=s,
+                                        executor=executor, on_progress=bar)
+    finally:
+        bar.close()
+        close()
+    t_synth = time.perf_counter()
+    rate = fps or clip.fps
+    shape = clip.frames.shape[1:]
+    with VideoWriter(out, rate, shape, crf=crf) as writer:
+        if not continuation_only:
+            for f in clip.frames[: s + 1]:
+                writer.write(f)
+        for f in new:
+            writer.write(f)
+    t_end = time.perf_counter()
+    stats.pop("border_lines", None)
+    summary = {
+        "input": str(inp), "output": str(out), "input_frames": t, "output_frames": (0 if continuation_only else s + 1) + n_new,
+        "synthesized_frames": n_new, "start": s, "size": [clip.height, clip.width, clip.channels], "fps": rate,
+        **stats,
+        "timing": {"read": round(t_read - t_start, 3), "synthesize": round(t_synth - t_read, 3),
+                   "write": round(t_end - t_synth, 3), "total": round(t_end - t_start, 3)},
+    }
+    if as_json:
+        emit_json(summary)
+    else:
+        info(f"wrote {out}: {summary['output_frames']} frames in {summary['timing']['total']:.1f} s "
+             f"(lag median {stats.get('lag', {}).get('median')}, dim median {stats.get('dim', {}).get('median')})", quiet)

@@ -1,0 +1,183 @@
+"""Dynamic texture synthesis: patches -> multivariate embedding -> kernel prediction -> stitch.
+
+Pure computation on uint8 frame arrays; no files, no click.  Progress leaves
+through ``on_progress(done, total)``, and the per-patch work goes to any
+``concurrent.futures`` executor, so the same code serves the CLI, a notebook
+and a dask cluster.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+from chaosynth.params import PredictParams
+from chaosynth.texture.patches import PatchGrid, Stitcher
+
+
+@dataclass(frozen=True)
+class PatchTask:
+    """Everything one worker needs for one patch, and nothing more.
+
+    Attributes
+    ----------
+    index : int
+        Position in the grid's row-major order.
+    data : np.ndarray [shape=(T, h, w, C)] uint8
+        The patch's pixels over the training frames.
+    n_new : int
+        Frames to synthesize after ``start``.
+    start : int
+        Frame the continuation follows.
+    params : PredictParams
+    """
+
+    index: int
+    data: np.ndarray
+    n_new: int
+    start: int
+    params: PredictParams
+
+
+def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
+    """Fit the model on one patch and continue it.
+
+    Returns
+    -------
+    index : int
+    frames : np.ndarray [shape=(n_new, h, w, C)] float32
+    stats : dict
+        ``lags``/``dims`` histograms, ``capped`` channel count, ``seconds``.
+    """
+    t0 = time.perf_counter()
+    t, h, w, c = task.data.shape
+    x = task.data.reshape(t, h * w * c).astype(np.float64)
+    model = task.params.build()
+    model.fit(x)
+    new = model.forecast(task.n_new, start=task.start)
+    stats = {"seconds": time.perf_counter() - t0}
+    est = getattr(model, "estimate_", None)
+    if est is not None:
+        stats["lags"] = np.bincount(est.lags[~est.constant], minlength=1).tolist() if (~est.constant).any() else []
+        stats["dims"] = np.bincount(est.dims[~est.constant], minlength=1).tolist() if (~est.constant).any() else []
+        stats["constant"] = int(est.constant.sum())
+        cap = getattr(model, "cap_", None)
+        stats["capped"] = int(cap.n_capped) if cap is not None else 0
+    return task.index, new.reshape(task.n_new, h, w, c).astype(np.float32), stats
+
+
+def _merge_hist(acc: list[int], h: list[int]) -> list[int]:
+    if len(h) > len(acc):
+        acc = acc + [0] * (len(h) - len(acc))
+    return [a + (h[i] if i < len(h) else 0) for i, a in enumerate(acc)]
+
+
+def _hist_summary(hist: list[int]) -> dict:
+    vals = np.arange(len(hist))
+    cnt = np.asarray(hist, dtype=np.float64)
+    if cnt.sum() == 0:
+        return {"min": None, "median": None, "max": None, "mean": None}
+    nz = vals[cnt > 0]
+    cum = np.cumsum(cnt) / cnt.sum()
+    return {"min": int(nz.min()), "median": int(vals[np.searchsorted(cum, 0.5)]), "max": int(nz.max()),
+            "mean": float((vals * cnt).sum() / cnt.sum())}
+
+
+def to_uint8(frames: np.ndarray) -> np.ndarray:
+    """Round and clip float frames to uint8."""
+    return np.clip(np.rint(frames), 0, 255).astype(np.uint8)
+
+
+def synthesize_texture(
+    frames: np.ndarray,
+    n_new: int,
+    *,
+    params: PredictParams,
+    patch: int = 25,
+    overlap: int = 6,
+    start: int | None = None,
+    executor=None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> tuple[np.ndarray, dict]:
+    """Continue a dynamic texture by ``n_new`` frames.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)] uint8
+        The source clip (C = 1 grey or 3 colour).
+    n_new : int
+        Frames to synthesize after frame ``start``.
+    params : PredictParams
+        ``method="kernel"`` works per patch (the paper); a baseline method is
+        fitted on whole frames.
+    patch, overlap : int
+        Patch size and overlap of the feathered grid (``overlap=0``: tiling).
+    start : int, optional
+        Frame the continuation follows (default the last one).
+    executor : concurrent.futures.Executor, optional
+        Runs the patch tasks (default: in this process).  Results are stitched
+        in patch order, so the output does not depend on the executor.
+    on_progress : callable, optional
+        Called as ``on_progress(done, total)`` after each patch.
+
+    Returns
+    -------
+    new : np.ndarray [shape=(n_new, H, W, C)] uint8
+    stats : dict
+        Lag/dimension statistics, patch count and timings.
+    """
+    if frames.ndim != 4 or frames.dtype != np.uint8:
+        raise ParameterError(f"frames: expected uint8 (T, H, W, C), got {frames.dtype} {frames.shape}")
+    t, hgt, wid, ch = frames.shape
+    if n_new < 0:
+        raise ParameterError(f"n_new: must be >= 0, got {n_new}")
+    start = t - 1 if start is None else int(start)
+    if not 0 <= start < t:
+        raise ParameterError(f"start: frame {start} is outside the clip of {t} frames")
+    t0 = time.perf_counter()
+    if params.method != "kernel":
+        model = params.build().fit(frames.reshape(t, -1).astype(np.float64))
+        new = model.forecast(n_new, start=start).reshape(n_new, hgt, wid, ch)
+        if on_progress:
+            on_progress(1, 1)
+        return to_uint8(new), {"patches": 1, "method": params.method, "seconds": time.perf_counter() - t0}
+    grid = PatchGrid(hgt, wid, patch=patch, overlap=overlap)
+    boxes = grid.boxes()
+    tasks = (
+        PatchTask(i, np.ascontiguousarray(frames[:, y0:y1, x0:x1]), n_new, start, params)
+        for i, (y0, y1, x0, x1) in enumerate(boxes)
+    )
+    stitcher = Stitcher(grid, n_new, ch)
+    lags_h: list[int] = []
+    dims_h: list[int] = []
+    capped = const = 0
+    worker_s = 0.0
+    results = map(synthesize_patch, tasks) if executor is None else executor.map(synthesize_patch, tasks)
+    for done, (index, patch_new, st) in enumerate(results, start=1):
+        stitcher.add(index, patch_new)
+        lags_h = _merge_hist(lags_h, st.get("lags", []))
+        dims_h = _merge_hist(dims_h, st.get("dims", []))
+        capped += st.get("capped", 0)
+        const += st.get("constant", 0)
+        worker_s += st["seconds"]
+        if on_progress:
+            on_progress(done, len(boxes))
+    new = to_uint8(stitcher.result())
+    stats = {
+        "method": "kernel",
+        "patches": len(boxes),
+        "patch": patch,
+        "overlap": overlap,
+        "lag": _hist_summary(lags_h),
+        "dim": _hist_summary(dims_h),
+        "channels_span_capped": capped,
+        "constant_channels": const,
+        "patch_seconds_total": round(worker_s, 3),
+        "seconds": round(time.perf_counter() - t0, 3),
+    }
+    stats["border_lines"] = grid.border_lines()
+    return new, stats
