@@ -154,6 +154,15 @@ class KernelPredictor:
     ridge : float
         Ridge of the local linear fit, relative to the trace of the neighbours'
         weighted Gram matrix.
+    no_stall : bool
+        Forbid, at each step, the training rows from ``j - stall_window`` to
+        ``j``, where ``j`` is the dominant neighbour of the previous step.  On a
+        trajectory that follows the training data the next dominant neighbour
+        is ``j + 1`` and nothing changes; without the rule a state near the end
+        of the training data keeps finding its own predecessor and freezes at a
+        fixed point of the update (measured: the ocean clip's motion stopped).
+        Multivariate mode only.
+    stall_window : int
     """
 
     name = "kernel"
@@ -182,6 +191,8 @@ class KernelPredictor:
         branch: bool = True,
         local_linear: bool = False,
         ridge: float = 1e-3,
+        no_stall: bool = True,
+        stall_window: int = 2,
         seed: int = 0,
     ):
         self.neighbours = positive_int(neighbours, "neighbours")
@@ -209,6 +220,8 @@ class KernelPredictor:
         self.branch = bool(branch)
         self.local_linear = bool(local_linear)
         self.ridge = float(ridge)
+        self.no_stall = bool(no_stall)
+        self.stall_window = int(stall_window)
         self.seed = seed
 
     # ------------------------------------------------------------------ fit
@@ -315,7 +328,7 @@ class KernelPredictor:
         return best[1], best[2], table
 
     # ------------------------------------------------------------- forecast
-    def _neighbours(self, z: np.ndarray):
+    def _neighbours(self, z: np.ndarray, banned: slice | None = None):
         """Indices (k,) or (k, C) and squared distances of the nearest candidates."""
         zc = z - self.centre_
         if self.univariate:
@@ -328,6 +341,8 @@ class KernelPredictor:
             return part, vals
         d2 = self.cand_norm_ + zc @ zc - 2.0 * (self.cand_c_ @ zc)
         np.maximum(d2, 0.0, out=d2)
+        if banned is not None:
+            d2[banned] = np.inf
         idx, vals = smallest_k(d2[None, :], self.neighbours_)
         return idx[0], vals[0]
 
@@ -403,8 +418,14 @@ class KernelPredictor:
         z = hist[n0 - 1 + cols, chans]
         traj = np.empty((steps, layout.width))
         ar = np.arange(layout.width)
+        n_cand = self.cand_.shape[0]
+        stall = self.no_stall and not self.univariate and n_cand > self.stall_window + self.neighbours_
+        banned = None
         for i in range(steps):
-            idx, d2 = self._neighbours(z)
+            idx, d2 = self._neighbours(z, banned)
+            if not np.isfinite(d2).all():  # fewer admissible rows than neighbours
+                keep = np.isfinite(d2)
+                idx, d2 = idx[keep], d2[keep]
             w = self._weights(d2)
             if self.univariate:
                 ic = idx[:, chans]  # (k, width): each column uses its channel's neighbours
@@ -420,6 +441,9 @@ class KernelPredictor:
                 full = w @ prop
                 if self.local_linear and prop.shape[0] > 1:
                     full = full + self._local_linear(z, idx, w, prop, full)
+            if stall:
+                j = int(idx[np.argmax(w)])
+                banned = slice(max(j - self.stall_window, 0), j + 1)
             new = full[newest]
             if self.clip is not None:
                 np.clip(new, self.lo_, self.hi_, out=new)
