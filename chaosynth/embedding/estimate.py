@@ -83,6 +83,7 @@ def estimate_embedding(
     cao_threshold: float = 0.1,
     theiler=None,
     keep_curves: bool = True,
+    fnn_max_ref: int | None = 128,
 ) -> EmbeddingEstimate:
     """Choose tau_i (first minimum of mutual information) and d_i (FNN or Cao).
 
@@ -104,7 +105,13 @@ def estimate_embedding(
     theiler : int, optional
         Theiler window; default each channel's lag.
     keep_curves : bool
-        Return the MI and dimension curves (for plots); False saves memory.
+        Return the MI and dimension curves (for plots); False saves memory
+        (and lets the FNN sweep stop a series once it is below the threshold).
+    fnn_max_ref : int, optional
+        FNN on series of up to ``dense_limit`` samples tests at most this many
+        evenly spaced reference points per series (against all points), so the
+        cost grows linearly, not quadratically, with the clip length.  None
+        tests every point.
 
     Returns
     -------
@@ -139,7 +146,8 @@ def estimate_embedding(
         md = max(1, min(max_dim, (t - 3) // max(int(lag_arr.min()), 1)))
         if dim_method == "fnn":
             curve = false_nearest_neighbours(
-                series, lag_arr, md, theiler=theiler, stop_below=None if keep_curves else fnn_threshold
+                series, lag_arr, md, theiler=theiler, stop_below=None if keep_curves else fnn_threshold,
+                max_ref=fnn_max_ref,
             )
             dc = choose_dim_fnn(curve, threshold=fnn_threshold, constant=const)
         else:

@@ -72,9 +72,9 @@ def _check(x, lags, max_dim, theiler):
     return x, lags, max_dim, th
 
 
-def _stats(x, lag, d, m, nn, dist, norm, scale, rtol, atol):
-    """FNN fraction and Cao terms at dimension d for points 0..m-1 of each series."""
-    i = np.arange(m)
+def _stats(x, lag, d, pts, nn, dist, norm, scale, rtol, atol):
+    """FNN fraction and Cao terms at dimension d for reference points ``pts``."""
+    i = np.arange(pts) if np.isscalar(pts) else pts
     new_i = x[:, d * lag + i]
     new_j = np.take_along_axis(x[:, d * lag :], nn, axis=1)
     delta = np.abs(new_i - new_j)
@@ -95,15 +95,19 @@ def _stats(x, lag, d, m, nn, dist, norm, scale, rtol, atol):
     return None, e, estar
 
 
-def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below):
+def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref=None):
     """Incremental all-pairs sweep for a block of series sharing ``lag``.
 
-    With ``e[i, j] = (x_i - x_j)^2`` (or ``|x_i - x_j|`` for the max norm), the
-    d-dimensional distance is ``D_d[i, j] = D_{d-1}[i, j] (+|max) e[i + (d-1) tau,
-    j + (d-1) tau]``: one shifted view of ``e`` per dimension, no recomputation.
+    The d-dimensional distance is ``D_d[i, j] = D_{d-1}[i, j] + (x_{i+(d-1) tau} -
+    x_{j+(d-1) tau})^2`` (max instead of + for the max norm): one new term per
+    dimension, no recomputation.
     Distances are float32 (only the *choice* of the nearest neighbour depends on
     them; the test statistics use the float64 samples).  Pairs inside the Theiler
     window, and points that drop out as d grows, are +inf.
+
+    ``max_ref`` caps the number of reference points (queries) per series:
+    evenly spaced points are tested against all others, which keeps the cost
+    linear rather than quadratic in the series length beyond ``max_ref``.
     """
     n, t = x.shape
     out_a = np.full((n, max_dim), np.nan)
@@ -113,15 +117,31 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below):
     if m0 < 2:
         return out_a, out_b
     xf = x.astype(np.float32)
-    e = xf[:, :, None] - xf[:, None, :]
-    if norm == "euclidean":
-        np.square(e, out=e)
+    if max_ref is not None and m0 > max_ref:
+        # reference points spread over the points that survive to the largest d
+        top = max(t - max_dim * lag, 2)
+        ref = np.unique(np.linspace(0, top - 1, min(max_ref, top)).round().astype(np.int64))
     else:
-        np.abs(e, out=e)
+        ref = np.arange(m0)
     idx = np.arange(m0)
-    dist = e[:, :m0, :m0].copy()
-    dist[:, np.abs(idx[:, None] - idx[None, :]) <= theiler] = np.inf
+
+    full = ref.size == m0
+    if full:
+        # every point is a reference: precompute e[i, j] once; dimension d adds
+        # the shifted view e[i + s, j + s]
+        e = xf[:, :, None] - xf[:, None, :]
+        e = np.square(e, out=e) if norm == "euclidean" else np.abs(e, out=e)
+
+    def pair_terms(shift: int, rr: np.ndarray, m: int) -> np.ndarray:
+        if full:
+            return e[alive][:, shift : shift + rr.size, shift : shift + m] if alive.size < n else \
+                e[:, shift : shift + rr.size, shift : shift + m]
+        tv = xf[alive][:, rr + shift, None] - xf[alive][:, None, shift : shift + m]
+        return np.square(tv, out=tv) if norm == "euclidean" else np.abs(tv, out=tv)
+
     alive = np.arange(n)
+    dist = pair_terms(0, ref, m0).copy()
+    dist[:, np.abs(ref[:, None] - idx[None, :]) <= theiler] = np.inf
     m_prev = m0
     for d in range(1, max_dim + 1):
         m = t - d * lag
@@ -129,27 +149,29 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below):
             break
         if d > 1:
             s0 = (d - 1) * lag
-            inc = e[:, s0 : s0 + m, s0 : s0 + m]
+            rr = ref[ref < m_prev]
+            inc = pair_terms(s0, rr, m)
             if norm == "euclidean":
-                dist[:, :m, :m] += inc
+                dist[:, : rr.size, :m] += inc
             else:
-                np.maximum(dist[:, :m, :m], inc, out=dist[:, :m, :m])
-        dist[:, :, m:m_prev] = np.inf  # points without an (d+1)-th coordinate
+                np.maximum(dist[:, : rr.size, :m], inc, out=dist[:, : rr.size, :m])
+        dist[:, :, m:m_prev] = np.inf  # points without a (d+1)-th coordinate
         m_prev = m
-        rows = dist[:, :m, :]
+        q = ref[ref < m]
+        rows = dist[:, : q.size, :]
         cand = rows if norm == "euclidean" else np.where(rows > 0, rows, np.inf)  # Cao skips duplicates
         nn = cand.argmin(axis=2)
         nd = np.take_along_axis(rows, nn[:, :, None], axis=2)[:, :, 0].astype(np.float64)
         if not np.isfinite(nd).all():
             break  # some point has no admissible neighbour: too short for d
         xa = x[alive]
-        frac, ed, estar = _stats(xa, lag, d, m, nn, nd, norm, scale[alive], rtol, atol)
+        frac, ed, estar = _stats(xa, lag, d, q, nn, nd, norm, scale[alive], rtol, atol)
         if norm == "euclidean":
             out_a[alive, d - 1] = frac
             if stop_below is not None:
                 keep = ~(frac < stop_below)
                 if not keep.all():
-                    alive, dist, e = alive[keep], dist[keep], e[keep]
+                    alive, dist = alive[keep], dist[keep]
         else:
             out_a[alive, d - 1] = ed
             out_b[alive, d - 1] = estar
@@ -204,7 +226,7 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
     return out_a, out_b
 
 
-def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit):
+def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit, max_ref=None):
     x, lags, max_dim, th = _check(x, lags, max_dim, theiler)
     n, t = x.shape
     out_a = np.full((n, max_dim), np.nan)
@@ -218,7 +240,7 @@ def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit):
         chunk = max(1, _CHUNK_ELEMENTS // (t * t))
         for c in range(0, members.size, chunk):
             sel = members[c : c + chunk]
-            a, b = _sweep_dense(x[sel], key[0], max_dim, key[1], norm, rtol, atol, stop_below)
+            a, b = _sweep_dense(x[sel], key[0], max_dim, key[1], norm, rtol, atol, stop_below, max_ref)
             out_a[sel], out_b[sel] = a, b
     return out_a, out_b
 
@@ -233,6 +255,7 @@ def false_nearest_neighbours(
     theiler=None,
     stop_below: float | None = None,
     dense_limit: int = 1500,
+    max_ref: int | None = None,
 ) -> np.ndarray:
     """Fraction of false nearest neighbours for d = 1..max_dim (Kennel et al.).
 
@@ -258,6 +281,9 @@ def false_nearest_neighbours(
     dense_limit : int
         Series longer than this use a kd-tree, shorter ones the batched
         all-pairs sweep.
+    max_ref : int, optional
+        Batched sweep only: test at most this many evenly spaced reference
+        points per series (each against all points).  None tests all.
 
     Returns
     -------
@@ -265,7 +291,7 @@ def false_nearest_neighbours(
         ``out[:, d-1]`` is the false fraction at dimension d; NaN where the
         series is too short for d (fewer than two points) or stopped.
     """
-    frac, _ = _run(x, lags, max_dim, theiler, "euclidean", rtol, atol, stop_below, dense_limit)
+    frac, _ = _run(x, lags, max_dim, theiler, "euclidean", rtol, atol, stop_below, dense_limit, max_ref)
     return frac
 
 
