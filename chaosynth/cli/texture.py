@@ -52,7 +52,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     series (one channel per pixel and colour), embedded and predicted jointly.
     """
     from chaosynth.io.atomic import check_output
-    from chaosynth.io.video import VideoWriter, read_video
+    from chaosynth.io.video import VideoWriter, output_kind, read_video
     from chaosynth.parallel import make_executor
     from chaosynth.texture.pipeline import synthesize_texture
 
@@ -60,6 +60,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     inp = Path(input)
     out = Path(output) if output else default_output(inp)
     check_output(out, force=force, inputs=[inp])
+    output_kind(out)
     if overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize="none")

@@ -47,6 +47,7 @@ __all__ = [
     "VideoInfo",
     "VideoWriter",
     "SUPPORTED_OUTPUTS",
+    "output_kind",
     "iter_video_frames",
     "probe_video",
     "read_video",
@@ -567,6 +568,17 @@ def _output_kind(path) -> str:
             f"path: unsupported output extension {ext!r} in {text}; supported: {', '.join(SUPPORTED_OUTPUTS)}"
         )
     return kinds[ext]
+
+
+def output_kind(path) -> str:
+    """Writer chosen for ``path``: "ffv1", "h264", "gif" or "png" (a folder).
+
+    Raises
+    ------
+    ParameterError
+        For an unsupported extension, so callers can check before any work.
+    """
+    return _output_kind(path)
 
 
 def _frame_to_uint8(frame, shape: tuple[int, int, int], index: int) -> np.ndarray:
