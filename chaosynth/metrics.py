@@ -42,6 +42,7 @@ __all__ = [
     "jump_excess",
     "mse",
     "near_copies",
+    "per_frame_errors",
     "psnr",
     "saturation_excess",
     "seam_ratio",
@@ -767,6 +768,36 @@ def horizon_errors(truth, pred, horizons: Sequence = (1, 5, 10, 25, "all"), *, w
         if per_ssim is not None:
             entry["ssim"] = float(per_ssim[:n].mean())
         out[h] = entry
+    return out
+
+
+def per_frame_errors(truth, pred, *, with_ssim: bool = True) -> dict:
+    """Error of every forecast frame on its own (the curves behind :func:`horizon_errors`).
+
+    Parameters
+    ----------
+    truth, pred : np.ndarray [shape=(T, H, W[, C])] (or any [shape=(T, ...)] without SSIM)
+        Same shape, 0-255 scale; frame 0 is the first forecast step.
+    with_ssim : bool
+        Also compute SSIM per frame (needs frames of at least 7x7).
+
+    Returns
+    -------
+    dict of np.ndarray [shape=(T,)]
+        ``mse``, ``psnr`` (inf where a frame is exact), ``nrmse`` (frame RMSE over
+        the truth's temporal sigma, as :func:`valid_prediction_time` uses) and,
+        with ``with_ssim``, ``ssim``.
+    """
+    a, b = _pair(truth, pred)
+    per_mse = _per_frame_mse(a, b)
+    sigma = _truth_sigma(a)
+    out = {
+        "mse": per_mse,
+        "psnr": np.array([_psnr_from_mse(float(m), 255.0) for m in per_mse]),
+        "nrmse": np.array([_ratio(math.sqrt(m), sigma) for m in per_mse]),
+    }
+    if with_ssim:
+        out["ssim"] = _per_frame_ssim(a, b)
     return out
 
 

@@ -241,6 +241,23 @@ def test_horizon_errors(rng):
     json.dumps(M._jsonable(res), allow_nan=False)
 
 
+def test_per_frame_errors_agree_with_horizons_and_valid_time(rng):
+    truth = ar_texture(rng, t=8, h=16, w=16)
+    pred = truth + np.arange(8)[:, None, None]
+    per = M.per_frame_errors(truth, pred)
+    assert per["mse"] == pytest.approx(np.arange(8) ** 2)
+    assert per["psnr"][0] == math.inf and per["psnr"][2] == pytest.approx(10 * math.log10(255**2 / 4))
+    assert per["ssim"][0] == pytest.approx(1.0) and per["ssim"][7] < 1.0
+    res = M.horizon_errors(truth, pred)
+    assert per["mse"][:5].mean() == pytest.approx(res[5]["mse"])
+    assert per["ssim"].mean() == pytest.approx(res["all"]["ssim"])
+    # the first frame whose nrmse exceeds 0.5 is the valid prediction time
+    first_bad = int(np.flatnonzero(per["nrmse"] > 0.5)[0])
+    assert M.valid_prediction_time(truth, pred) == first_bad
+    series = rng.standard_normal((6, 3))
+    assert set(M.per_frame_errors(series, series, with_ssim=False)) == {"mse", "psnr", "nrmse"}
+
+
 def test_valid_prediction_time(rng):
     truth = ar_texture(rng, t=20, h=10, w=10)
     assert M.valid_prediction_time(truth, truth) == 20
