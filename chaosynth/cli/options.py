@@ -28,7 +28,8 @@ force_option = click.option("--force", is_flag=True, help="Overwrite an existing
 json_option = click.option("--json", "as_json", is_flag=True, help="Print exactly one JSON object on stdout.")
 
 
-MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaussian", pull=1.0, local_linear=False)
+MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaussian", pull=1.0, local_linear=False,
+                      consistent=True)
 
 
 def model_options(f=None, **defaults):
@@ -57,6 +58,9 @@ def model_options(f=None, **defaults):
                          help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor."),
             click.option("--local-linear/--no-local-linear", default=d["local_linear"], show_default=True,
                          help="Local linear correction of the kernel average (beyond the paper)."),
+            click.option("--consistent/--free-rows", "consistent", default=d["consistent"], show_default=True,
+                         help="Rebuild each predicted row from known samples (consistent delays), or iterate the "
+                              "full predicted row as the paper does."),
             click.option("--auto", is_flag=True, help="Choose neighbours and bandwidth by leave-one-out one-step error."),
             click.option("--seed", type=int, default=0, show_default=True, help="Seed of stochastic baselines."),
         ]
@@ -82,6 +86,7 @@ def predict_params(kw: dict, **extra):
         dim_method=kw.pop("dim_method"),
         pull=kw.pop("pull"),
         local_linear=kw.pop("local_linear"),
+        consistent=kw.pop("consistent"),
         auto=kw.pop("auto"),
         seed=kw.pop("seed"),
     )

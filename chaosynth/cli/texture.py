@@ -13,7 +13,7 @@ from chaosynth.cli.options import (
 from chaosynth.errors import InputError
 
 #: Measured defaults for textures (BENCHMARKS.md, "Texture settings").
-TEXTURE_MODEL = dict(bandwidth=0.25, neighbours=8)
+TEXTURE_MODEL = dict(bandwidth=0.25, neighbours=8, pull=0.8, consistent=False)
 MIN_FRAMES = 12
 
 
