@@ -1,0 +1,125 @@
+"""Core engine benchmark: speed of MI/FNN/kNN and accuracy of the kernel predictor.
+
+Prints markdown tables (the "Core engine" section of BENCHMARKS.md).
+Run: .venv/bin/python benchmarks/bench_core.py
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from threadpoolctl import threadpool_limits
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT / "tests"))
+
+from chaosynth.embedding import estimate_embedding  # noqa: E402
+from chaosynth.embedding.fnn import false_nearest_neighbours  # noqa: E402
+from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_information  # noqa: E402
+from chaosynth.neighbours import knn  # noqa: E402
+from chaosynth.predict import make_predictor  # noqa: E402
+from signals import lorenz_x, paper_signals  # noqa: E402
+
+
+def best_of(fn, repeat=5):
+    times = []
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        out = fn()
+        times.append(time.perf_counter() - t0)
+    return min(times), out
+
+
+def speed():
+    x = lorenz_x(10_000)
+    rows = []
+    t, _ = best_of(lambda: delayed_mutual_information(x, 100))
+    rows.append(("MI, lags 0..100, Lorenz x 10,000 samples", t))
+    t, _ = best_of(lambda: false_nearest_neighbours(x, 17, 10), repeat=3)
+    rows.append(("FNN, d 1..10, Lorenz x 10,000 samples (kd-tree path)", t))
+    px = np.random.default_rng(0).standard_normal((4096, 100)).cumsum(axis=1)
+
+    def pixels():
+        return estimate_embedding(px.T, keep_curves=False)
+
+    t, est = best_of(pixels, repeat=3)
+    rows.append(("lag + dimension of 4,096 series x 100 samples (random walks, a 64x64 clip's pixels)", t))
+    from chaosynth.io.video import read_video
+
+    clip = ROOT.parent / "shared" / "data" / "dynamic-textures" / "gpeyre-siims2014" / "fire5_exemplar.avi"
+    if clip.exists():
+        fr = read_video(clip, gray=True).frames[..., 0]
+        real = fr.reshape(fr.shape[0], -1).astype(float)
+        t, _ = best_of(lambda: estimate_embedding(real, keep_curves=False), repeat=3)
+        rows.append(("lag + dimension of the 4,096 pixels of fire5 (64x64, 100 frames)", t))
+    a = np.random.default_rng(1).standard_normal((500, 3000))
+    t1, _ = best_of(lambda: knn(a, a, 10))
+    from scipy.spatial import cKDTree
+
+    t2, _ = best_of(lambda: cKDTree(a).query(a, k=10), repeat=2)
+    rows.append(("exact 10-NN, 500 points x 3,000 dims: centred float64 matrix product", t1))
+    rows.append(("same with scipy cKDTree", t2))
+    print("| task | seconds (best of runs, 1 BLAS thread) |\n|---|---|")
+    for name, t in rows:
+        print(f"| {name} | {t:.3f} |")
+
+
+def nrmse(pred, truth):
+    return float(np.sqrt(np.mean((pred - truth) ** 2)) / truth.std())
+
+
+def fig5():
+    sig = paper_signals()
+    variants = [
+        ("paper: consistent=False, pull=1 (eq. 5 as written)", dict(consistent=False, branch=False, no_stall=False)),
+        ("consistent delays", dict(branch=False, no_stall=False)),
+        ("+ branch weighting (default)", dict()),
+        ("+ local linear", dict(local_linear=True)),
+        ("+ auto (LOO K, h)", dict(auto=True)),
+        ("+ local linear + auto", dict(local_linear=True, auto=True)),
+    ]
+    print("\n| variant | sine | triangle | ramp | ramp, median abs error |\n|---|---|---|---|---|")
+    for label, kw in variants:
+        cells = []
+        med = None
+        for name in ("sine", "triangle", "ramp"):
+            s = sig[name]
+            f = make_predictor("kernel", **kw).fit(s[:200]).forecast(400)
+            cells.append(f"{nrmse(f, s[200:600]):.3f}")
+            if name == "ramp":
+                med = float(np.median(np.abs(f - s[200:600])))
+        print(f"| {label} | " + " | ".join(cells) + f" | {med:.4f} |")
+
+
+def laser():
+    from chaosynth.io.series import read_series
+
+    x = read_series(ROOT / "samples" / "laser.dat").values
+    ntr = 4000
+    print("\n| model (train 4,000 samples, 100 origins in 4,000..9,000) | lag, dim | NRMSE 1 step | NRMSE 10 steps |\n|---|---|---|---|")
+    sd = x[ntr:].std()
+    pers = {1: [], 10: []}
+    for label, kw in [("kernel (default)", {}), ("kernel + local linear", dict(local_linear=True)),
+                      ("kernel + auto", dict(auto=True))]:
+        p = make_predictor("kernel", **kw).fit(x[:ntr])
+        err = {1: [], 10: []}
+        for o in range(ntr, 9000, 50):
+            f = p.forecast_from(x[:o], 10)
+            for h in (1, 10):
+                err[h].append(f[h - 1, 0] - x[o + h - 1, 0])
+                if label.startswith("kernel (default)"):
+                    pers[h].append(x[o - 1, 0] - x[o + h - 1, 0])
+        r = {h: np.sqrt(np.mean(np.square(err[h]))) / sd for h in err}
+        print(f"| {label} | {p.layout_.lags[0]}, {p.layout_.dims[0]} | {r[1]:.3f} | {r[10]:.3f} |")
+    r = {h: np.sqrt(np.mean(np.square(pers[h]))) / sd for h in pers}
+    print(f"| persistence (repeat last value) | - | {r[1]:.3f} | {r[10]:.3f} |")
+
+
+if __name__ == "__main__":
+    with threadpool_limits(1):
+        speed()
+        fig5()
+        laser()
