@@ -173,19 +173,125 @@ class Stitcher:
         """The blended frames, float32 [shape=(n_frames, H, W, C)] (in place of the accumulator)."""
         if self._next != len(self._boxes):
             raise ParameterError(f"stitch: {len(self._boxes) - self._next} patches missing")
-        self.acc /= self.wsum[None, :, :, None].astype(np.float32)
-        if self.preserve_variance and self.acc.shape[0] > 1:
-            target = self.sdsum / self.wsum[:, :, None]
-            mean = self.acc.mean(axis=0, dtype=np.float64)
-            actual = self.acc.std(axis=0, dtype=np.float64)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                gain = np.where(actual > 1e-6, target / actual, 1.0)
-            gain = np.clip(gain, 1.0, self.max_gain).astype(np.float32)
-            mean32 = mean.astype(np.float32)
-            self.acc -= mean32
-            self.acc *= gain
-            self.acc += mean32
+        _finish(self.acc, self.wsum, self.sdsum if self.preserve_variance else None, self.max_gain)
         return self.acc
+
+
+def _finish(acc: np.ndarray, wsum: np.ndarray, sdsum: np.ndarray | None, max_gain: float) -> None:
+    """Normalise an accumulator block in place and apply the variance-preserving gain.
+
+    Every operation is per pixel (means and deviations run over time only), so
+    applying it to a band of rows gives the same bytes as applying it to the
+    whole frame.
+    """
+    acc /= wsum[None, :, :, None].astype(np.float32)
+    if sdsum is not None and acc.shape[0] > 1:
+        target = sdsum / wsum[:, :, None]
+        mean = acc.mean(axis=0, dtype=np.float64)
+        actual = acc.std(axis=0, dtype=np.float64)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            gain = np.where(actual > 1e-6, target / actual, 1.0)
+        gain = np.clip(gain, 1.0, max_gain).astype(np.float32)
+        mean32 = mean.astype(np.float32)
+        acc -= mean32
+        acc *= gain
+        acc += mean32
+
+
+def _to_uint8(block: np.ndarray, out: np.ndarray) -> None:
+    """``out[...] = clip(rint(block), 0, 255)`` as uint8, in place of ``block``."""
+    np.rint(block, out=block)
+    np.clip(block, 0, 255, out=block)
+    out[...] = block
+
+
+class StreamingStitcher:
+    """The blend of :class:`Stitcher`, finished band by band into uint8 frames.
+
+    Patches are added in the grid's row-major order.  Once the last patch of a
+    patch row is in, no later patch touches the image rows above the next
+    patch row, so those rows are normalised, variance-corrected, rounded to
+    uint8 and their float accumulator freed.  Only a band of about
+    ``patch + stride`` rows is held in float32 at any time (the whole-frame
+    :class:`Stitcher` holds all of them), and the bytes are identical to
+    ``to_uint8(Stitcher(...).result())``.
+
+    Parameters
+    ----------
+    grid : PatchGrid
+    n_frames, channels : int
+    out : np.ndarray [shape=(n_frames, H, W, C)] uint8, optional
+        Where the finished rows go (a new array by default; an ``np.memmap``
+        keeps even the uint8 result out of memory).
+    preserve_variance, max_gain :
+        As for :class:`Stitcher`.
+    """
+
+    def __init__(self, grid: PatchGrid, n_frames: int, channels: int, *, out: np.ndarray | None = None,
+                 preserve_variance: bool = True, max_gain: float = 2.0):
+        self.grid = grid
+        shape = (n_frames, grid.height, grid.width, channels)
+        if out is None:
+            out = np.empty(shape, dtype=np.uint8)
+        elif out.shape != shape or out.dtype != np.uint8:
+            raise ParameterError(f"out: expected uint8 {shape}, got {out.dtype} {out.shape}")
+        self.out = out
+        self.preserve_variance = preserve_variance
+        self.max_gain = float(max_gain)
+        self.wsum = np.zeros((grid.height, grid.width), dtype=np.float64)
+        self.sdsum = np.zeros((grid.height, grid.width, channels), dtype=np.float64) if preserve_variance else None
+        self._boxes = grid.boxes()
+        self._ys = grid.ys
+        self._nx = len(grid.xs)
+        self._next = 0
+        self._lo = 0  # first row not yet finished; the accumulator starts here
+        self._acc = np.zeros((n_frames, 0, grid.width, channels), dtype=np.float32)
+
+    @property
+    def rows_done(self) -> int:
+        """Image rows already finished into ``out``."""
+        return self._lo
+
+    def _extend(self, hi: int) -> None:
+        have = self._lo + self._acc.shape[1]
+        if hi > have:
+            t, _, w, c = self._acc.shape
+            self._acc = np.concatenate([self._acc, np.zeros((t, hi - have, w, c), dtype=np.float32)], axis=1)
+
+    def _finish_rows(self, hi: int) -> None:
+        lo = self._lo
+        if hi <= lo:
+            return
+        k = hi - lo
+        block = self._acc[:, :k]
+        sd = self.sdsum[lo:hi] if self.sdsum is not None else None
+        _finish(block, self.wsum[lo:hi], sd, self.max_gain)
+        _to_uint8(block, self.out[:, lo:hi])
+        self._acc = np.ascontiguousarray(self._acc[:, k:])
+        self._lo = hi
+
+    def add(self, index: int, patch: np.ndarray) -> None:
+        """Add patch ``index`` [shape=(n_frames, h, w, C)]."""
+        if index != self._next:
+            raise ParameterError(f"index: patches must be added in order; expected {self._next}, got {index}")
+        y0, y1, x0, x1 = box = self._boxes[index]
+        self._extend(y1)
+        w = self.grid.weight(box)
+        a, b = y0 - self._lo, y1 - self._lo
+        self._acc[:, a:b, x0:x1] += (patch * w[None, :, :, None]).astype(np.float32)
+        self.wsum[y0:y1, x0:x1] += w
+        if self.sdsum is not None and patch.shape[0] > 1:
+            self.sdsum[y0:y1, x0:x1] += w[:, :, None] * patch.astype(np.float64).std(axis=0)
+        self._next += 1
+        if self._next % self._nx == 0:  # a patch row is complete
+            row = self._next // self._nx
+            self._finish_rows(self._ys[row] if row < len(self._ys) else self.grid.height)
+
+    def result(self) -> np.ndarray:
+        """The blended frames, uint8 [shape=(n_frames, H, W, C)]."""
+        if self._next != len(self._boxes):
+            raise ParameterError(f"stitch: {len(self._boxes) - self._next} patches missing")
+        return self.out
 
 
 def stitch(patches: list[np.ndarray], grid: PatchGrid) -> np.ndarray:

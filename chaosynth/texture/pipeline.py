@@ -8,15 +8,22 @@ and a dask cluster.
 
 from __future__ import annotations
 
+import os
 import time
+from collections import deque
 from dataclasses import dataclass
-from typing import Callable
+from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
-from chaosynth.errors import ParameterError
+from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
-from chaosynth.texture.patches import PatchGrid, Stitcher
+from chaosynth.texture.patches import PatchGrid, StreamingStitcher
+
+#: Patch tasks kept in flight per worker: enough to hide a slow patch, few
+#: enough that neither the tasks (each patch's pixels) nor the finished results
+#: waiting for their turn in patch order pile up in memory.
+IN_FLIGHT_PER_WORKER = 8
 
 
 @dataclass(frozen=True)
@@ -68,6 +75,89 @@ def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
         cap = getattr(model, "cap_", None)
         stats["capped"] = int(cap.n_capped) if cap is not None else 0
     return task.index, new.reshape(task.n_new, h, w, c).astype(np.float32), stats
+
+
+class PatchError(ChaosynthError):
+    """A patch failed for good (its worker raised, or died more times than allowed)."""
+
+
+def _describe(exc: BaseException) -> str:
+    name = type(exc).__name__
+    if name == "KilledWorker":
+        return "the workers running it died every time it was tried (dask KilledWorker)"
+    if name == "BrokenProcessPool":
+        return "a worker process died (BrokenProcessPool)"
+    msg = " ".join(str(exc).split())
+    if len(msg) > 200:
+        msg = msg[:197] + "..."
+    return f"{name}: {msg}" if msg else name
+
+
+def patch_failure(index: int, box: tuple[int, int, int, int], exc: BaseException) -> ChaosynthError:
+    """One-line error naming the patch (index and pixel box) and why it failed.
+
+    A :class:`ChaosynthError` from the model (e.g. a clip too short to embed)
+    keeps its class, so callers that catch ``InputError`` still do.
+    """
+    y0, y1, x0, x1 = box
+    where = f"patch {index} (rows {y0}:{y1}, columns {x0}:{x1})"
+    if isinstance(exc, ChaosynthError):
+        try:
+            return type(exc)(f"{where}: {exc}")
+        except Exception:  # pragma: no cover - an exception class with another signature
+            return PatchError(f"{where}: {exc}")
+    return PatchError(f"{where} failed: {_describe(exc)}")
+
+
+def _executor_workers(executor) -> int:
+    for attr in ("max_workers", "_max_workers"):
+        n = getattr(executor, attr, None)
+        if isinstance(n, int) and n > 0:
+            return n
+    return max(1, os.cpu_count() or 1)
+
+
+def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
+                ) -> Iterator[tuple[int, np.ndarray, dict]]:
+    """Results of :func:`synthesize_patch` over ``tasks``, in task order.
+
+    At most ``in_flight`` tasks (default :data:`IN_FLIGHT_PER_WORKER` per
+    worker) are submitted ahead of the one being consumed, so the tasks are
+    built lazily and memory stays bounded however many patches there are.  A
+    task that fails raises :func:`patch_failure` after cancelling the rest.
+    """
+    it = iter(tasks)
+    if executor is None:
+        for task in it:
+            try:
+                yield synthesize_patch(task)
+            except Exception as exc:
+                raise patch_failure(task.index, boxes[task.index], exc) from exc
+        return
+    if in_flight is None:
+        in_flight = IN_FLIGHT_PER_WORKER * _executor_workers(executor)
+    pending: deque = deque()
+
+    def submit_next() -> None:
+        task = next(it, None)
+        if task is not None:
+            pending.append((task.index, executor.submit(synthesize_patch, task)))
+
+    try:
+        for _ in range(max(1, int(in_flight))):
+            submit_next()
+        while pending:
+            index, fut = pending.popleft()
+            try:
+                res = fut.result()
+            except Exception as exc:
+                raise patch_failure(index, boxes[index], exc) from exc
+            del fut
+            submit_next()
+            yield res
+    finally:
+        for _, fut in pending:
+            fut.cancel()
 
 
 def _merge_hist(acc: list[int], h: list[int]) -> list[int]:
@@ -151,14 +241,16 @@ def synthesize_texture(
         PatchTask(i, np.ascontiguousarray(frames[:, y0:y1, x0:x1]), n_new, start, params)
         for i, (y0, y1, x0, x1) in enumerate(boxes)
     )
-    stitcher = Stitcher(grid, n_new, ch)
+    # Finished rows go straight to uint8: the float accumulator covers only the
+    # band of rows the current patch row still touches.
+    stitcher = StreamingStitcher(grid, n_new, ch)
     lags_h: list[int] = []
     dims_h: list[int] = []
     capped = const = 0
     worker_s = 0.0
-    results = map(synthesize_patch, tasks) if executor is None else executor.map(synthesize_patch, tasks)
-    for done, (index, patch_new, st) in enumerate(results, start=1):
+    for done, (index, patch_new, st) in enumerate(run_patches(tasks, boxes, executor), start=1):
         stitcher.add(index, patch_new)
+        del patch_new
         lags_h = _merge_hist(lags_h, st.get("lags", []))
         dims_h = _merge_hist(dims_h, st.get("dims", []))
         capped += st.get("capped", 0)
@@ -166,7 +258,7 @@ def synthesize_texture(
         worker_s += st["seconds"]
         if on_progress:
             on_progress(done, len(boxes))
-    new = to_uint8(stitcher.result())
+    new = stitcher.result()
     stats = {
         "method": "kernel",
         "patches": len(boxes),
