@@ -1,0 +1,209 @@
+"""``chaosynth batch``: extend every clip in a folder (the texture pipeline, file after file).
+
+Each clip is read, continued by :func:`chaosynth.texture.pipeline.synthesize_texture`
+(in this process, with one executor shared by all clips) and written atomically
+to ``OUTDIR/<stem>.synth<ext>``.  A clip whose output already exists is skipped
+unless ``--force``, so an interrupted batch resumes where it stopped (outputs
+appear only when complete).  One bad clip does not stop the others; the exit
+code is 1 when any clip failed.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import click
+
+from chaosynth.cli.options import (
+    Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
+)
+from chaosynth.cli.texture import MIN_FRAMES, TEXTURE_MODEL
+from chaosynth.errors import ChaosynthError, InputError
+
+WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
+
+
+def output_for(inp: Path, outdir: Path, ext: str | None) -> Path:
+    """``OUTDIR/<stem>.synth<ext>``; a PNG folder gives a folder ``<name>.synth``."""
+    if inp.is_dir():
+        return outdir / f"{inp.name}.synth"
+    suffix = ext or (inp.suffix.lower() if inp.suffix.lower() in WRITABLE else ".avi")
+    return outdir / f"{inp.stem}.synth{suffix}"
+
+
+def _is_output_name(p: Path) -> bool:
+    return p.name.endswith(".synth") or p.stem.endswith(".synth")
+
+
+def list_inputs(folder: Path, pattern: str, outdir: Path) -> list[Path]:
+    """Entries of ``folder`` matching ``pattern``, sorted; hidden and temporary files left out.
+
+    When the outputs go into the input folder, earlier outputs (``*.synth.*``)
+    are not taken as inputs.
+    """
+    same = folder.resolve() == outdir.resolve()
+    out = []
+    for p in sorted(folder.glob(pattern)):
+        if p.name.startswith(".") or (same and _is_output_name(p)):
+            continue
+        out.append(p)
+    return out
+
+
+def _reason(exc: BaseException) -> str:
+    if isinstance(exc, ChaosynthError):
+        msg = str(exc)
+    elif isinstance(exc, MemoryError):
+        msg = "out of memory; try a smaller --patch, fewer --jobs or a shorter clip"
+    elif isinstance(exc, OSError):
+        msg = f"{exc.strerror or exc}: {exc.filename or ''}".rstrip(": ")
+    else:
+        msg = f"{type(exc).__name__}: {exc}"
+    msg = " ".join(msg.split())
+    return msg if len(msg) <= 300 else msg[:297] + "..."
+
+
+def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, overlap: int, gray: bool, params,
+                 crf: int, executor, quiet: bool) -> dict:
+    """Read, extend and write one clip; returns the summary of ``texture --json``."""
+    from chaosynth.io.video import VideoWriter, read_video
+    from chaosynth.texture.pipeline import synthesize_texture
+
+    t0 = time.perf_counter()
+    clip = read_video(inp, gray=gray)
+    t = clip.n_frames
+    if t < MIN_FRAMES:
+        raise InputError(f"{inp.name}: {t} frames are too short for the embedding; give at least {MIN_FRAMES}")
+    total = max(t, int(round(frames_factor * t)))
+    n_new = total - t
+    t_read = time.perf_counter()
+    bar = Progress(f"{inp.name} patches", quiet)
+    try:
+        new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap,
+                                        start=t - 1, executor=executor, on_progress=bar)
+    finally:
+        bar.close()
+    t_synth = time.perf_counter()
+    with VideoWriter(out, clip.fps, clip.frames.shape[1:], crf=crf) as writer:
+        for f in clip.frames:
+            writer.write(f)
+        for f in new:
+            writer.write(f)
+    t_end = time.perf_counter()
+    stats.pop("border_lines", None)
+    return {
+        "input_frames": t, "output_frames": total, "synthesized_frames": n_new,
+        "size": [clip.height, clip.width, clip.channels], "fps": clip.fps, **stats,
+        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
+                   "write": round(t_end - t_synth, 3), "total": round(t_end - t0, 3)},
+    }
+
+
+@click.command("batch")
+@click.argument("folder", type=click.Path(file_okay=False))
+@click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), required=True,
+              help="Folder of the outputs (created if missing): <stem>.synth<ext> per clip.")
+@click.option("--frames-factor", type=click.FloatRange(min=1, min_open=True), default=3.0, show_default=True,
+              help="Length of each output as a multiple of its input's length.")
+@click.option("--pattern", default="*.avi", show_default=True, help="Which entries of FOLDER to process (glob).")
+@click.option("--ext", type=click.Choice(WRITABLE), default=None,
+              help="Output format (default: the input's extension, .avi when that cannot be written).")
+@click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels).")
+@click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
+              help="Overlap of neighbouring patches, feathered (0 = the paper's tiling).")
+@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
+@click.option("--scheduler", default=None, help="dask.distributed scheduler address, or 'local' for a LocalCluster.")
+@click.option("--gray", is_flag=True, help="Convert colour input to grey.")
+@click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
+@model_options(**TEXTURE_MODEL)
+@quiet_option
+@force_option
+@json_option
+@click.pass_context
+def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jobs, scheduler, gray, crf, quiet,
+            force, as_json, **kw):
+    """Extend every clip in FOLDER matching --pattern to --frames-factor times its length.
+
+    One status line per clip (done / skipped / failed: reason) and a final
+    count.  Clips whose output exists are skipped unless --force.  Exit code 0
+    when every clip was done or skipped, 1 when any failed.
+    """
+    from chaosynth.parallel import make_executor
+
+    t_start = time.perf_counter()
+    src, dst = Path(folder), Path(outdir)
+    if not src.is_dir():
+        raise InputError(f"{src}: not a folder")
+    if overlap >= patch:
+        raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
+    if dst.exists() and not dst.is_dir():
+        raise InputError(f"output {dst} exists and is not a folder")
+    params = predict_params(kw, standardize="none")
+    inputs = list_inputs(src, pattern, dst)
+    if not inputs:
+        raise InputError(f"{src}: nothing matches {pattern!r}")
+    dst.mkdir(parents=True, exist_ok=True)
+
+    def say(line: str) -> None:
+        if as_json:
+            info(line, quiet)
+        else:
+            click.echo(line)
+
+    executor = close = None
+    records = []
+    claimed: dict[Path, Path] = {}
+    try:
+        for i, inp in enumerate(inputs, start=1):
+            out = output_for(inp, dst, ext)
+            rec = {"input": str(inp), "output": str(out)}
+            tag = f"[{i}/{len(inputs)}] {inp.name}"
+            key = out.resolve()
+            if key in claimed:
+                rec.update(status="failed", reason=f"output {out.name} is also the output of {claimed[key].name}")
+            elif out.exists() and not force:
+                rec.update(status="skipped", reason=f"{out} exists")
+            else:
+                claimed[key] = inp
+                t0 = time.perf_counter()
+                try:
+                    if executor is None:
+                        executor, close = make_executor(jobs, scheduler)
+                    rec.update(process_clip(inp, out, frames_factor=frames_factor, patch=patch, overlap=overlap,
+                                            gray=gray, params=params, crf=crf, executor=executor, quiet=quiet))
+                    rec["status"] = "done"
+                except (KeyboardInterrupt, SystemExit):
+                    raise
+                except Exception as exc:
+                    if executor is None:  # no executor at all (e.g. dask missing): nothing can run
+                        raise
+                    reason = _reason(exc)
+                    for prefix in (f"{inp}: ", f"{inp.name}: "):
+                        if reason.startswith(prefix):
+                            reason = reason[len(prefix):]
+                    rec.update(status="failed", reason=reason, seconds=round(time.perf_counter() - t0, 3))
+                    cause = exc.__cause__ or exc
+                    if not isinstance(cause, ChaosynthError):
+                        # A crashed worker can leave a process pool broken: start afresh for the next clip.
+                        close()
+                        executor = close = None
+            records.append(rec)
+            if rec["status"] == "done":
+                say(f"{tag}: done -> {out} ({rec['input_frames']} -> {rec['output_frames']} frames, "
+                    f"{rec['timing']['total']:.1f} s)")
+            elif rec["status"] == "skipped":
+                say(f"{tag}: skipped ({out} exists; --force redoes it)")
+            else:
+                say(f"{tag}: failed: {rec['reason']}")
+    finally:
+        if close is not None:
+            close()
+    counts = {s: sum(r["status"] == s for r in records) for s in ("done", "skipped", "failed")}
+    if as_json:
+        emit_json({"input_dir": str(src), "output_dir": str(dst), "pattern": pattern, "frames_factor": frames_factor,
+                   "files": records, "counts": counts, "seconds": round(time.perf_counter() - t_start, 3)})
+    else:
+        say(f"{len(records)} files: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed")
+    if counts["failed"]:
+        ctx.exit(1)
