@@ -144,3 +144,26 @@ def test_bad_requests(gray_clip, tmp_path):
     _one_line_error(run([tmp_path / "missing.avi", "--frames", 50, "-o", tmp_path / "m.avi"]), "missing.avi")
     _one_line_error(run([gray_clip, "--frames", 50, "-o", tmp_path / "x.xyz", "--jobs", 1]), "extension")
     assert not (tmp_path / "x.xyz").exists()
+
+
+def test_config_presets_load(gray_clip, tmp_path):
+    from pathlib import Path
+
+    configs = Path(__file__).resolve().parents[2] / "configs"
+    for name in ("default.toml", "paper.toml", "fast.toml"):
+        out = tmp_path / f"{name}.avi"
+        r = CliRunner().invoke(main, ["--config", str(configs / name), "texture", str(gray_clip), "--frames", "45",
+                                      "-o", str(out), "--jobs", "1", "--json"])
+        assert r.exit_code == 0, (name, r.output)
+        summary = json.loads(r.stdout)
+        if name == "paper.toml":
+            assert summary["overlap"] == 0
+        if name == "fast.toml":
+            assert summary["patch"] == 32
+
+
+def test_bad_config_is_a_usage_error(gray_clip, tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text("overlap = 3\n")
+    r = CliRunner().invoke(main, ["--config", str(bad), "texture", str(gray_clip), "--frames", "45"])
+    assert r.exit_code == 2 and "table" in r.output
