@@ -78,3 +78,22 @@ def test_deterministic():
     a = make_predictor("kernel").fit(s[:200]).forecast(100)
     b = make_predictor("kernel").fit(s[:200]).forecast(100)
     np.testing.assert_array_equal(a, b)
+
+
+def test_santa_fe_laser_beats_persistence(samples):
+    from chaosynth.embedding import estimate_embedding
+    from chaosynth.io.series import read_series
+
+    x = read_series(samples / "laser.dat").values
+    est = estimate_embedding(x[:4000])
+    assert 1 <= est.lags[0] <= 4 and 3 <= est.dims[0] <= 8  # known: lag ~2, dimension 3-5
+    model = make_predictor("kernel").fit(x[:4000])
+    err = {1: [], 10: []}
+    pers = {1: [], 10: []}
+    for o in range(4000, 9000, 100):
+        f = model.forecast_from(x[:o], 10)
+        for h in (1, 10):
+            err[h].append(f[h - 1, 0] - x[o + h - 1, 0])
+            pers[h].append(x[o - 1, 0] - x[o + h - 1, 0])
+    for h in (1, 10):
+        assert np.sqrt(np.mean(np.square(err[h]))) < 0.6 * np.sqrt(np.mean(np.square(pers[h])))
