@@ -34,7 +34,7 @@ from chaosynth.plots import _plt
 
 __all__ = ["write_report", "tile_clips"]
 
-MAX_GIF_FRAMES = 200
+MAX_GIF_FRAMES = 150
 LABEL_H = 18
 SYNTH_COLOUR = (255, 200, 120)
 SOURCE_COLOUR = (235, 235, 235)
@@ -260,17 +260,18 @@ def _mocap_channels_plot(folder: Path, ev) -> str | None:
     sd = ev.source[:, idx].std(axis=0)
     pick = idx[np.argsort(-sd)[:3]]
     t = len(ev.source)
-    fig, axes = plt.subplots(len(pick), 1, figsize=(13, 2.6 * len(pick)), squeeze=False)
+    fig, axes = plt.subplots(len(pick), 1, figsize=(13, 2.9 * len(pick)), squeeze=False, layout="constrained")
     for ax, ch in zip(axes[:, 0], pick):
         for name, new in ev.long.items():
             y = np.concatenate([ev.source[:, ch], new[:, ch]])
             ax.plot(np.arange(len(y)) / ev.fps, y, lw=0.9, label=name)
         ax.plot(np.arange(t) / ev.fps, ev.source[:, ch], color="k", lw=1.4, label="source")
         ax.axvline((t - 0.5) / ev.fps, color="k", ls="--", lw=0.8)
-        ax.set(title=f"Long synthesis: channel {names[ch]} (dashed: end of the source)", xlabel="time (s)",
+        ax.set(title=f"Long synthesis: joint angle {names[ch]} (dashed: end of the source)", xlabel="time (s)",
                ylabel="angle (degrees)")
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7, ncol=4)
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right upper", fontsize=8, title="method")
     return _save(fig, folder / "long_channels.png")
 
 
@@ -281,7 +282,7 @@ def _mocap_clips(folder: Path, ev, render_fps: float = 30.0) -> dict:
     rate = ev.fps / step
 
     def figure(values):
-        return render_stick_figure(ev.skeleton, values[::step], size=(200, 150), trail=15)
+        return render_stick_figure(ev.skeleton, values[::step], size=(176, 132), trail=15)
 
     out = {}
     n = len(ev.heldout_truth)
@@ -290,14 +291,14 @@ def _mocap_clips(folder: Path, ev, render_fps: float = 30.0) -> dict:
         m = len(range(0, n, step))
         clips = [("truth", figure(ev.heldout_truth), np.zeros(m, bool))]
         clips += [(name, figure(v), np.ones(m, bool)) for name, v in ev.heldout.items()]
-        out["heldout"] = _write_clip(folder, "heldout", tile_clips(clips, target=200, max_columns=4), rate)
+        out["heldout"] = _write_clip(folder, "heldout", tile_clips(clips, target=176, max_columns=4), rate)
     if ev.long:
         n_long = t + len(next(iter(ev.long.values())))
         src = ev.source[np.arange(n_long) % t]
         flags = (np.arange(n_long) >= t)[::step]
         clips = [("source (looped)", figure(src), np.zeros(len(flags), bool))]
         clips += [(name, figure(np.concatenate([ev.source, v])), flags) for name, v in ev.long.items()]
-        out["long"] = _write_clip(folder, "long", tile_clips(clips, target=200, max_columns=4), rate)
+        out["long"] = _write_clip(folder, "long", tile_clips(clips, target=176, max_columns=4), rate)
     return out
 
 
@@ -309,7 +310,7 @@ def _series_plots(folder: Path, ev) -> list[tuple[str, str]]:
     names = ev.names or [f"x{j}" for j in range(ev.source.shape[1])]
     chans = list(range(min(3, ev.source.shape[1])))
     if ev.heldout:
-        fig, axes = plt.subplots(len(chans), 1, figsize=(13, 2.8 * len(chans)), squeeze=False)
+        fig, axes = plt.subplots(len(chans), 1, figsize=(13, 2.8 * len(chans)), squeeze=False, layout="constrained")
         for ax, j in zip(axes[:, 0], chans):
             ax.plot(np.arange(1, n + 1), ev.heldout_truth[:, j], color="k", lw=1.6, label="truth")
             for name, pred in ev.heldout.items():
