@@ -209,8 +209,10 @@ def synthesize_texture(
     start : int, optional
         Frame the continuation follows (default the last one).
     executor : concurrent.futures.Executor, optional
-        Runs the patch tasks (default: in this process).  Results are stitched
-        in patch order, so the output does not depend on the executor.
+        Runs the patch tasks (default: in this process) through ``submit``;
+        a bounded number are in flight at once (:func:`run_patches`).  Results
+        are stitched in patch order, so the output does not depend on the
+        executor.  Each task carries only its patch's pixels.
     on_progress : callable, optional
         Called as ``on_progress(done, total)`` after each patch.
 
@@ -219,6 +221,18 @@ def synthesize_texture(
     new : np.ndarray [shape=(n_new, H, W, C)] uint8
     stats : dict
         Lag/dimension statistics, patch count and timings.
+
+    Raises
+    ------
+    ChaosynthError
+        A patch failed (for good, after the executor's own retries): one line
+        naming the patch's index and pixel box (:func:`patch_failure`).
+
+    Notes
+    -----
+    Memory beyond the input: the uint8 result, a float32 band of about
+    ``patch + stride`` rows of the new frames (:class:`StreamingStitcher`),
+    and the tasks and results in flight.
     """
     if frames.ndim != 4 or frames.dtype != np.uint8:
         raise ParameterError(f"frames: expected uint8 (T, H, W, C), got {frames.dtype} {frames.shape}")
