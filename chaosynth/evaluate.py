@@ -483,6 +483,8 @@ def evaluate_motion(
         raise ParameterError(f"values: expected shape (T, {skeleton.n_channels}), got {v.shape}")
     methods = _check_methods(methods)
     opts = dict(synth_options or {})
+    if "fps" in inspect.signature(synthesize_motion).parameters:
+        opts.setdefault("fps", float(fps))
     t = len(v)
     n_train = split_point(t, train_fraction, min_train=MIN_TRAIN["mocap"])
     length = _check_length(length)

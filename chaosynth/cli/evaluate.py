@@ -232,7 +232,6 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
 
 def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages, keep, quiet):
     from chaosynth import evaluate as E
-    from chaosynth.mocap import pipeline
     from chaosynth.mocap.amc import read_amc
     from chaosynth.mocap.asf import read_asf
 
@@ -261,12 +260,8 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
         notes.append(f"first {max_frames} of {len(values)} frames")
         values = values[:max_frames]
     info(f"{inp.name}: {len(values)} frames, {skeleton.n_channels} channels ({skel_path.name}) at {rate:g} fps", quiet)
-    opts = {}
-    model_options = getattr(pipeline, "MOCAP_MODEL_OPTIONS", None)
-    if model_options:
-        opts["model_options"] = model_options
     ev = E.evaluate_motion(skeleton, values, params, fps=rate, train_fraction=train_fraction, length=length,
-                           synth_options=opts, on_progress=stages, keep_outputs=keep)
+                           on_progress=stages, keep_outputs=keep)  # the pipeline's own model options
     return ev, {"skeleton": str(skel_path), "preprocessing": notes}
 
 
