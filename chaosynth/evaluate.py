@@ -56,6 +56,8 @@ __all__ = [
     "DEFAULT_TRAIN_FRACTION",
     "Evaluation",
     "HORIZONS",
+    "check_fraction",
+    "check_length",
     "evaluate_motion",
     "evaluate_series",
     "evaluate_video",
@@ -63,6 +65,7 @@ __all__ = [
     "prepare_frames",
     "split_point",
     "table",
+    "format_table",
 ]
 
 DEFAULT_TRAIN_FRACTION = 0.67
@@ -97,6 +100,17 @@ def in_sample_start(n_frames: int) -> int:
     return int(math.floor(_kernel_span_fraction() * int(n_frames)))
 
 
+def check_fraction(train_fraction) -> float:
+    """The train fraction as a float strictly between 0 and 1 (else ParameterError)."""
+    try:
+        f = float(train_fraction)
+    except (TypeError, ValueError):
+        raise ParameterError(f"train fraction: expected a number in (0, 1), got {train_fraction!r}") from None
+    if not (math.isfinite(f) and 0.0 < f < 1.0):
+        raise ParameterError(f"train fraction: must be strictly between 0 and 1, got {train_fraction!r}")
+    return f
+
+
 def split_point(n_frames: int, train_fraction: float, *, min_train: int = 12) -> int:
     """Training frames of the held-out split: ``round(train_fraction * T)``.
 
@@ -106,12 +120,7 @@ def split_point(n_frames: int, train_fraction: float, *, min_train: int = 12) ->
         If the fraction is not strictly between 0 and 1, or leaves fewer than
         ``min_train`` training frames or no held-out frame.
     """
-    try:
-        f = float(train_fraction)
-    except (TypeError, ValueError):
-        raise ParameterError(f"train fraction: expected a number in (0, 1), got {train_fraction!r}") from None
-    if not (math.isfinite(f) and 0.0 < f < 1.0):
-        raise ParameterError(f"train fraction: must be strictly between 0 and 1, got {train_fraction!r}")
+    f = check_fraction(train_fraction)
     n = int(n_frames)
     k = int(round(f * n))
     if k < min_train:
@@ -123,7 +132,8 @@ def split_point(n_frames: int, train_fraction: float, *, min_train: int = 12) ->
     return k
 
 
-def _check_length(length: float) -> float:
+def check_length(length: float) -> float:
+    """The long-synthesis length factor as a float > 1 (else ParameterError)."""
     try:
         x = float(length)
     except (TypeError, ValueError):
@@ -371,7 +381,7 @@ def evaluate_video(
     methods = _check_methods(methods)
     t, h, w, c = frames.shape
     n_train = split_point(t, train_fraction, min_train=MIN_TRAIN["video"])
-    length = _check_length(length)
+    length = check_length(length)
     n_long = max(t + 2, int(round(length * t)))
     s0 = in_sample_start(t)
     horizons = HORIZONS["video"]
@@ -452,23 +462,22 @@ def evaluate_motion(
 ) -> Evaluation:
     """All three protocols on a motion-capture trial (AMC values of ``skeleton``).
 
-    Every forecast is :func:`chaosynth.mocap.pipeline.synthesize_motion` (the
-    mocap command's own path: encoding, model, decoding), with
-    ``synth_options`` passed through:
+    Every forecast is :func:`chaosynth.mocap.pipeline.synthesize_motion` with
+    its defaults (what the mocap command writes: encoding, model, decoding,
+    joint limits), ``synth_options`` passed through:
 
     * held-out: fitted on the first ``train_frames`` frames and continued to
-      ``T`` frames, not clamped, scored with
+      ``T`` frames, scored against the recorded frames with
       :func:`chaosynth.mocap.quality.pose_errors`: ``angle_deg`` (moving bone
       rotation channels), ``position_cm`` (root-relative joints), ``root_cm``
       (ground-plane root), each by horizon; ``valid_time`` is counted on the
       root-relative joint positions (``valid_seconds`` the same in seconds);
-    * long: fitted on the whole trial, clamped to the ASF limits (as the mocap
-      command writes it), judged by
+    * long: fitted on the whole trial, judged by
       :func:`chaosynth.mocap.quality.long_synthesis_report` plus the share of
       near-copies of source poses and the spectrum ratio, both on the encoded
       channels in units of their source std;
     * in-sample: fitted on the whole trial, continued from
-      :func:`in_sample_start`, not clamped: mean ``angle_deg``/``position_cm``.
+      :func:`in_sample_start`: mean ``angle_deg``/``position_cm``.
 
     ``last`` repeats the last encoded row: the pose freezes (the zero-velocity
     baseline of the motion-prediction literature, for angles and root-relative
@@ -487,7 +496,7 @@ def evaluate_motion(
         opts.setdefault("fps", float(fps))
     t = len(v)
     n_train = split_point(t, train_fraction, min_train=MIN_TRAIN["mocap"])
-    length = _check_length(length)
+    length = check_length(length)
     n_long = max(t + 9, int(round(length * t)))
     s0 = in_sample_start(t)
     horizons = HORIZONS["mocap"]
@@ -507,7 +516,7 @@ def evaluate_motion(
         def heldout(p=p, name=name):
             if on_progress:
                 on_progress(f"held-out {name}", 0, 1)
-            pred = synth(v[:n_train], t, p, clamp=False)[n_train:]
+            pred = synth(v[:n_train], t, p)[n_train:]
             err = pose_errors(skeleton, truth, pred, channels=channels)
             entry = {k: _cumulative(e, horizons) for k, e in err.items()}
             entry["valid_time"] = M.valid_prediction_time(truth_rel, _root_relative(skeleton, pred), VALID_THRESHOLD)
@@ -522,7 +531,7 @@ def evaluate_motion(
         def long(p=p, name=name):
             if on_progress:
                 on_progress(f"long {name}", 0, 1)
-            out = synth(v, n_long, p, clamp=True)
+            out = synth(v, n_long, p)
             src = out[:t]
             rep = long_synthesis_report(skeleton, src, out, fps=fps)
             enc = MotionEncoding.fit(skeleton, src)
@@ -546,7 +555,7 @@ def evaluate_motion(
         def in_sample(p=p, name=name):
             if on_progress:
                 on_progress(f"in-sample {name}", 0, 1)
-            pred = synth(v, t, p, start=s0, clamp=False)[s0 + 1 :]
+            pred = synth(v, t, p, start=s0)[s0 + 1 :]
             err = pose_errors(skeleton, v[s0 + 1 :], pred, channels=channels)
             return {k: float(e.mean()) for k, e in err.items()}, pred
 
@@ -591,7 +600,7 @@ def evaluate_series(
     methods = _check_methods(methods)
     t = len(x)
     n_train = split_point(t, train_fraction, min_train=MIN_TRAIN["series"])
-    length = _check_length(length)
+    length = check_length(length)
     n_long = max(t + 2, int(round(length * t)))
     s0 = in_sample_start(t)
     horizons = HORIZONS["series"]

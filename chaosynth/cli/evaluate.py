@@ -158,8 +158,8 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     if not inp.exists():
         raise InputError(f"{inp}: no such file")
     names = parse_methods(methods)
-    E.split_point(10_000, train_fraction, min_train=1)  # the fraction itself, before any reading
-    E._check_length(length)
+    E.check_fraction(train_fraction)  # before any reading
+    E.check_length(length)
     kind = input_kind(inp)
     if kind != "video":
         for flag, val in (("--gray", gray or None), ("--crop", crop), ("--downscale", None if downscale == 1 else 1)):
