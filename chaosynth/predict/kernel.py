@@ -163,6 +163,11 @@ class KernelPredictor:
         fixed point of the update (measured: the ocean clip's motion stopped).
         Multivariate mode only.
     stall_window : int
+    stall_memory : int
+        How many of the previous steps' dominant neighbours the no-stall rule
+        remembers (1: only the last one).  With a long ``stall_window`` (to
+        force long loops through the training data) a larger memory keeps a
+        state that has just jumped back from flipping to the rows it left.
     """
 
     name = "kernel"
@@ -193,6 +198,7 @@ class KernelPredictor:
         ridge: float = 1e-3,
         no_stall: bool = True,
         stall_window: int = 2,
+        stall_memory: int = 1,
         seed: int = 0,
     ):
         self.neighbours = positive_int(neighbours, "neighbours")
@@ -222,6 +228,7 @@ class KernelPredictor:
         self.ridge = float(ridge)
         self.no_stall = bool(no_stall)
         self.stall_window = int(stall_window)
+        self.stall_memory = positive_int(stall_memory, "stall_memory")
         self.seed = seed
 
     # ------------------------------------------------------------------ fit
@@ -421,6 +428,7 @@ class KernelPredictor:
         n_cand = self.cand_.shape[0]
         stall = self.no_stall and not self.univariate and n_cand > self.stall_window + self.neighbours_
         banned = None
+        recent: list[int] = []
         for i in range(steps):
             idx, d2 = self._neighbours(z, banned)
             if not np.isfinite(d2).all():  # fewer admissible rows than neighbours
@@ -443,7 +451,15 @@ class KernelPredictor:
                     full = full + self._local_linear(z, idx, w, prop, full)
             if stall:
                 j = int(idx[np.argmax(w)])
-                banned = slice(max(j - self.stall_window, 0), j + 1)
+                if self.stall_memory == 1:
+                    banned = slice(max(j - self.stall_window, 0), j + 1)
+                else:
+                    recent = (recent + [j])[-self.stall_memory :]
+                    banned = np.zeros(n_cand, dtype=bool)
+                    for r in recent:
+                        banned[max(r - self.stall_window, 0) : r + 1] = True
+                    if n_cand - banned.sum() < self.neighbours_:  # too little left: the last one only
+                        banned = slice(max(j - self.stall_window, 0), j + 1)
             new = full[newest]
             if self.clip is not None:
                 np.clip(new, self.lo_, self.hi_, out=new)
