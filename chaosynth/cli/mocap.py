@@ -1,0 +1,308 @@
+"""``chaosynth mocap``: extend a motion-capture walk (AMC + ASF, or a CSV of joint positions)."""
+
+from __future__ import annotations
+
+import re
+import time
+from pathlib import Path
+
+import click
+
+from chaosynth.cli.options import (
+    emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
+)
+from chaosynth.errors import InputError
+
+#: Measured defaults for CMU walks (BENCHMARKS.md, "Motion capture"); kept in
+#: step with :data:`chaosynth.mocap.pipeline.MOCAP_PARAMS` by a test.
+MOCAP_MODEL = dict(neighbours=2, bandwidth=0.5, pull=0.8, local_linear=False)
+MOCAP_STANDARDIZE = "global"
+
+
+def find_skeleton(amc: Path) -> Path:
+    """The ASF beside ``amc``: same stem (``walk.amc`` -> ``walk.asf``), or the CMU
+    subject prefix (``07_01.amc`` -> ``07.asf``)."""
+    tried = [amc.with_suffix(".asf")]
+    m = re.match(r"^(.+?)_[^_]+$", amc.stem)
+    if m:
+        tried.append(amc.with_name(m.group(1) + ".asf"))
+    for p in tried:
+        if p.is_file():
+            return p
+    names = " or ".join(p.name for p in tried)
+    raise InputError(f"{amc.name}: no skeleton found beside it (looked for {names}); pass --asf SKELETON.asf")
+
+
+def default_output(inp: Path, suffix: str) -> Path:
+    return inp.with_name(f"{inp.stem}.synth{suffix}")
+
+
+def _joint_groups(names: list[str], path: Path) -> list[str]:
+    """Joint names of a positions header ``a.x,a.y,a.z,...`` (or ``a_x``, ``aX``; else ``j0``...)."""
+    out = []
+    for j in range(len(names) // 3):
+        cols = names[3 * j : 3 * j + 3]
+        stems = {re.sub(r"[._\s-]*[xyzXYZ]$", "", c) for c in cols}
+        out.append(stems.pop() if len(stems) == 1 and "" not in stems else f"j{j}")
+    return out
+
+
+def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
+    if value is None:
+        return 0
+    if re.fullmatch(r"-?\d+", value.strip()):
+        idx = int(value)
+        if not 0 <= idx < len(joints):
+            raise InputError(f"--reference-joint {idx}: {path.name} has joints 0..{len(joints) - 1}")
+        return idx
+    if value in joints:
+        return joints.index(value)
+    raise InputError(f"--reference-joint {value!r}: no such joint in {path.name} (joints: {', '.join(joints[:12])}"
+                     f"{', ...' if len(joints) > 12 else ''})")  # fmt: skip
+
+
+@click.command("mocap")
+@click.argument("input", type=click.Path(dir_okay=False), required=False)
+@click.option("--asf", type=click.Path(dir_okay=False), default=None,
+              help="Skeleton. Default: beside INPUT, same stem or the CMU subject prefix (07_01.amc -> 07.asf).")
+@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
+              help="Output AMC (CSV with --positions). Default: <stem>.synth.amc next to INPUT.")
+@click.option("--frames", "-n", type=click.IntRange(min=1), required=True,
+              help="Total length of the output in frames (the input frames 0..START included).")
+@click.option("--start", type=click.IntRange(min=0), default=None, help="Last input frame kept (default: the last).")
+@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=120.0, show_default=True,
+              help="Frame rate of the motion (AMC files do not store it; CMU is 120).")
+@click.option("--bvh", type=click.Path(dir_okay=False), default=None, help="Also write the result as BVH.")
+@click.option("--render", type=click.Path(), default=None,
+              help="Also draw a stick-figure video (.mp4, .gif, .avi, .mkv or a PNG folder).")
+@click.option("--render-fps", type=click.FloatRange(min=0, min_open=True), default=30.0, show_default=True,
+              help="Frame rate of the --render video; motion frames are subsampled to it.")
+@click.option("--size", default="480x360", show_default=True, help="--render size WIDTHxHEIGHT.")
+@click.option("--positions", type=click.Path(dir_okay=False), default=None,
+              help="Model a CSV of 3-D joint positions (J*3 columns per frame) instead of an AMC; output CSV.")
+@click.option("--reference-joint", default=None,
+              help="With --positions: joint (index or header name) the others are taken relative to (default 0).")
+@click.option("--limits", type=click.Choice(["asf", "observed", "none"]), default="asf", show_default=True,
+              help="asf: clamp every output frame to the ASF joint limits, shifting the root so planted feet stay "
+                   "put; observed: keep the input verbatim, clamp the continuation to the ASF limits widened to "
+                   "the input's range; none: no clamping.")
+@click.option("--standardize", type=click.Choice(["channel", "global", "none"]), default=MOCAP_STANDARDIZE,
+              show_default=True,
+              help="Channel scaling before embedding; global keeps degrees, so the big limbs lead the neighbour "
+                   "search.")
+@click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on 2/3, predict the rest) to the summary.")
+@model_options(**MOCAP_MODEL)
+@quiet_option
+@force_option
+@json_option
+def command(input, asf, output, frames, start, fps, bvh, render, render_fps, size, positions, reference_joint,
+            limits, standardize, held_out, quiet, force, as_json, **kw):
+    """Extend the motion INPUT.amc to FRAMES frames.
+
+    The output starts with the input frames 0..START and continues them.  All
+    moving channels are embedded together (a time-aligned multivariate delay
+    embedding; --univariate embeds each alone).  Root translation is modelled
+    as ground velocity in the heading frame and integrated back, angles are
+    unwrapped and wrapped back, near-constant channels carried, and the ASF
+    joint limits respected (--limits).
+
+    With --positions FILE.csv (and no INPUT) a table of 3-D joint positions is
+    extended instead and written as CSV.
+    """
+    t0 = time.perf_counter()
+    params = predict_params(kw, standardize=standardize)
+    if positions is not None:
+        if input is not None:
+            raise InputError("give either INPUT.amc or --positions FILE.csv, not both")
+        for flag, val in (("--asf", asf), ("--bvh", bvh), ("--render", render)):
+            if val is not None:
+                raise InputError(f"{flag} needs an AMC input; --positions data have no skeleton")
+        return _positions(Path(positions), output, frames, start, reference_joint, params, quiet, force, as_json, t0)
+    if input is None:
+        raise InputError("missing INPUT.amc (or --positions FILE.csv)")
+    if reference_joint is not None:
+        raise InputError("--reference-joint applies to --positions input only")
+    return _amc(Path(input), asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out,
+                params, quiet, force, as_json, t0)
+
+
+def _parse_size(size: str) -> tuple[int, int]:
+    m = re.fullmatch(r"\s*(\d+)\s*[xX]\s*(\d+)\s*", size)
+    if not m or int(m.group(1)) < 16 or int(m.group(2)) < 16:
+        raise InputError(f"--size {size!r}: expected WIDTHxHEIGHT in pixels, e.g. 480x360 (at least 16x16)")
+    return int(m.group(1)), int(m.group(2))
+
+
+def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out, params, quiet, force,
+         as_json, t0):
+    import numpy as np
+
+    from chaosynth.io.atomic import check_output
+
+    if not inp.is_file():
+        raise InputError(f"{inp}: no such file")
+    skel_path = Path(asf) if asf else find_skeleton(inp)
+    if not skel_path.is_file():
+        raise InputError(f"{skel_path}: no such file")
+    out = Path(output) if output else default_output(inp, ".amc")
+    if out.suffix.lower() != ".amc":
+        raise InputError(f"output {out}: use the .amc extension (--bvh and --render write the other formats)")
+    inputs = [inp, skel_path]
+    targets = [check_output(out, force=force, inputs=inputs)]
+    if bvh is not None:
+        targets.append(check_output(bvh, force=force, inputs=inputs))
+        if Path(bvh).suffix.lower() != ".bvh":
+            raise InputError(f"--bvh {bvh}: use the .bvh extension")
+    wh = None
+    if render is not None:
+        from chaosynth.io.video import output_kind
+
+        targets.append(check_output(render, force=force, inputs=inputs))
+        output_kind(render)
+        wh = _parse_size(size)
+    resolved = [p.resolve() for p in targets]
+    if len(set(resolved)) != len(resolved):
+        raise InputError("the outputs (-o, --bvh, --render) must be different files")
+
+    from chaosynth.mocap.amc import read_amc, write_amc
+    from chaosynth.mocap.asf import read_asf
+    from chaosynth.mocap.pipeline import MIN_FRAMES, MOCAP_DETREND, MOCAP_MODEL_OPTIONS, synthesize_motion
+
+    skeleton = read_asf(skel_path)
+    motion = read_amc(inp, skeleton, fps=fps)
+    t = motion.n_frames
+    if t < MIN_FRAMES:
+        raise InputError(f"{inp.name}: {t} frame(s); at least {MIN_FRAMES} are needed to model the motion")
+    s = t - 1 if start is None else start
+    if s >= t:
+        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
+    if frames < s + 2:
+        raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    info(f"{inp.name}: {t} frames, {skeleton.n_channels} channels ({skel_path.name}); "
+         f"synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
+    t_read = time.perf_counter()
+    values, stats = synthesize_motion(motion, frames, params=params, start=s, limits=limits,
+                                      model_options=MOCAP_MODEL_OPTIONS,
+                                      on_stage=lambda label: info(f"  {label}...", quiet))  # fmt: skip
+    t_synth = time.perf_counter()
+    result = motion.with_values(values)
+    result.frame_numbers = np.arange(1, len(values) + 1)
+    write_amc(out, result)
+    written = {"amc": str(out)}
+    if bvh is not None:
+        from chaosynth.mocap.bvh import write_bvh
+
+        write_bvh(bvh, skeleton, values, fps)
+        written["bvh"] = str(bvh)
+    if render is not None:
+        n_video = _render(render, skeleton, values, fps, render_fps, wh, quiet)
+        written["render"] = str(render)
+        written["render_frames"] = n_video
+    t_write = time.perf_counter()
+
+    from chaosynth.mocap.quality import held_out_errors, long_synthesis_report
+
+    quality = None
+    if frames - s - 1 >= 8:
+        quality = long_synthesis_report(skeleton, motion.values, values, fps=fps, start=s, detrend=MOCAP_DETREND,
+                                        clamped=limits == "asf")  # fmt: skip
+    held = None
+    if held_out:
+        held = held_out_errors(skeleton, motion.values, params=params, fps=fps, detrend=MOCAP_DETREND,
+                               model_options=MOCAP_MODEL_OPTIONS)  # fmt: skip
+    t_end = time.perf_counter()
+    stats.pop("per_channel", None)
+    summary = {
+        "input": str(inp), "skeleton": str(skel_path), "outputs": written, "fps": fps,
+        **stats,
+        "quality": quality, **({"held_out": held} if held is not None else {}),
+        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
+                   "write": round(t_write - t_synth, 3), "quality": round(t_end - t_write, 3),
+                   "total": round(t_end - t0, 3)},
+    }  # fmt: skip
+    if as_json:
+        emit_json(summary)
+    elif not quiet:
+        info(f"wrote {', '.join(v for k, v in written.items() if k != 'render_frames')}: {frames} frames "
+             f"({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s", quiet)  # fmt: skip
+        if quality is not None:
+            failed = [k for k, ok in quality["passed"].items() if not ok]
+            info(f"  gait period {quality['gait_period_synth_s']:.3f} s "
+                 f"(source {quality['gait_period_source_s']:.3f}), "
+                 f"speed {quality['forward_speed_synth']:.2f} m/s (source {quality['forward_speed_source']:.2f}), "
+                 f"checks {'all passed' if not failed else 'failed: ' + ', '.join(failed)}", quiet)  # fmt: skip
+
+
+def _render(path, skeleton, values, fps, render_fps, size, quiet) -> int:
+    from chaosynth.io.video import VideoWriter
+    from chaosynth.mocap.render import iter_stick_figure
+
+    step = max(1, int(round(fps / render_fps)))
+    sub = values[::step]
+    info(f"  rendering {len(sub)} frames...", quiet)
+    w, h = size
+    with VideoWriter(path, fps / step, (h, w, 3)) as writer:
+        for img in iter_stick_figure(skeleton, sub, size=(w, h)):
+            writer.write(img)
+    return len(sub)
+
+
+def _positions(inp, output, frames, start, reference_joint, params, quiet, force, as_json, t0):
+    import numpy as np
+
+    from chaosynth.io.atomic import check_output
+    from chaosynth.io.series import read_series, write_series
+
+    out = Path(output) if output else default_output(inp, ".csv")
+    if out.suffix.lower() != ".csv":
+        raise InputError(f"output {out}: use the .csv extension for --positions")
+    check_output(out, force=force, inputs=[inp])
+    table = read_series(inp)
+    t, c = table.values.shape
+    if c % 3:
+        raise InputError(f"{inp.name}: {c} columns; expected 3 per joint (x, y, z)")
+    joints = _joint_groups(table.names, inp) if table.has_header else [f"j{j}" for j in range(c // 3)]
+    ref = _reference_index(reference_joint, joints, inp)
+
+    from chaosynth.mocap.pipeline import MIN_FRAMES, MOCAP_MODEL_OPTIONS, synthesize_positions
+
+    if t < MIN_FRAMES:
+        raise InputError(f"{inp.name}: {t} frame(s); at least {MIN_FRAMES} are needed to model the motion")
+    s = t - 1 if start is None else start
+    if s >= t:
+        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
+    if frames < s + 2:
+        raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    info(f"{inp.name}: {t} frames of {c // 3} joints; synthesizing {frames - s - 1} frames", quiet)
+    t_read = time.perf_counter()
+    pos, stats = synthesize_positions(table.values.reshape(t, -1, 3), frames, reference=ref, params=params, start=s,
+                                      model_options=MOCAP_MODEL_OPTIONS,
+                                      on_stage=lambda label: info(f"  {label}...", quiet))  # fmt: skip
+    t_synth = time.perf_counter()
+    write_series(out, pos.reshape(len(pos), -1), table.names, header=table.has_header)
+    t_end = time.perf_counter()
+    stats.pop("per_channel", None)
+    new = pos[s + 1 :]
+    src = table.values.reshape(t, -1, 3)
+    rel_s = src - src[:, ref : ref + 1]
+    rel_n = new - new[:, ref : ref + 1]
+    sd_s = rel_s.reshape(t, -1).std(axis=0)
+    moving = sd_s > 1e-12
+    ratio = rel_n.reshape(len(new), -1).std(axis=0)[moving] / sd_s[moving] if len(new) > 1 else np.array([])
+    quality = {
+        "std_ratio_min": float(ratio.min()) if ratio.size else None,
+        "std_ratio_max": float(ratio.max()) if ratio.size else None,
+        "jump_source": float(np.linalg.norm(np.diff(src, axis=0), axis=-1).max()),
+        "jump_synth": float(np.linalg.norm(np.diff(pos[s:], axis=0), axis=-1).max()),
+    }
+    summary = {
+        "input": str(inp), "outputs": {"csv": str(out)}, "reference_joint_name": joints[ref], **stats,
+        "quality": quality,
+        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
+                   "write": round(t_end - t_synth, 3), "total": round(t_end - t0, 3)},
+    }  # fmt: skip
+    if as_json:
+        emit_json(summary)
+    else:
+        info(f"wrote {out}: {frames} frames ({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s",
+             quiet)
