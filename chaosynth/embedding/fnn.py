@@ -134,9 +134,8 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
 
     def pair_terms(shift: int, rr: np.ndarray, m: int) -> np.ndarray:
         if full:
-            return e[alive][:, shift : shift + rr.size, shift : shift + m] if alive.size < n else \
-                e[:, shift : shift + rr.size, shift : shift + m]
-        tv = xf[alive][:, rr + shift, None] - xf[alive][:, None, shift : shift + m]
+            return e[:, shift : shift + rr.size, shift : shift + m]
+        tv = xf[:, rr + shift, None] - xf[:, None, shift : shift + m]
         return np.square(tv, out=tv) if norm == "euclidean" else np.abs(tv, out=tv)
 
     alive = np.arange(n)
@@ -158,7 +157,7 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
         dist[:, :, m:m_prev] = np.inf  # points without a (d+1)-th coordinate
         m_prev = m
         q = ref[ref < m]
-        rows = dist[:, : q.size, :]
+        rows = dist[:, : q.size, :m]  # columns >= m are +inf
         cand = rows if norm == "euclidean" else np.where(rows > 0, rows, np.inf)  # Cao skips duplicates
         nn = cand.argmin(axis=2)
         nd = np.take_along_axis(rows, nn[:, :, None], axis=2)[:, :, 0].astype(np.float64)
@@ -171,7 +170,9 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
             if stop_below is not None:
                 keep = ~(frac < stop_below)
                 if not keep.all():
-                    alive, dist = alive[keep], dist[keep]
+                    alive, dist, xf = alive[keep], dist[keep], xf[keep]
+                    if full:
+                        e = e[keep]
         else:
             out_a[alive, d - 1] = ed
             out_b[alive, d - 1] = estar

@@ -16,8 +16,10 @@ from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
+from chaosynth.embedding.estimate import EmbeddingEstimate
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
+from chaosynth.texture.estimate import estimate_pixel_maps
 from chaosynth.texture.patches import PatchGrid, StreamingStitcher
 
 #: Patch tasks kept in flight per worker: enough to hide a slow patch, few
@@ -41,6 +43,10 @@ class PatchTask:
     start : int
         Frame the continuation follows.
     params : PredictParams
+    estimate : EmbeddingEstimate, optional
+        The patch's per-pixel lags and dimensions, sliced from the clip's
+        maps (:mod:`chaosynth.texture.estimate`); estimated in the patch
+        when absent.
     """
 
     index: int
@@ -48,6 +54,7 @@ class PatchTask:
     n_new: int
     start: int
     params: PredictParams
+    estimate: EmbeddingEstimate | None = None
 
 
 def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
@@ -63,7 +70,7 @@ def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
     t0 = time.perf_counter()
     t, h, w, c = task.data.shape
     x = task.data.reshape(t, h * w * c).astype(np.float64)
-    model = task.params.build()
+    model = task.params.build() if task.estimate is None else task.params.build(estimate=task.estimate)
     model.fit(x)
     new = model.forecast(task.n_new, start=task.start)
     stats = {"seconds": time.perf_counter() - t0}
@@ -251,8 +258,16 @@ def synthesize_texture(
         return to_uint8(new), {"patches": 1, "method": params.method, "seconds": time.perf_counter() - t0}
     grid = PatchGrid(hgt, wid, patch=patch, overlap=overlap)
     boxes = grid.boxes()
+    maps = None
+    if overlap > 0 and (params.lags is None or params.dims is None):
+        # Pixels are shared by overlapping patches: estimate every pixel once.
+        maps = estimate_pixel_maps(frames, executor=executor, options=dict(
+            lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
+            dim_method=params.dim_method, fnn_threshold=params.fnn_threshold))
+    t_est = time.perf_counter() - t0
     tasks = (
-        PatchTask(i, np.ascontiguousarray(frames[:, y0:y1, x0:x1]), n_new, start, params)
+        PatchTask(i, np.ascontiguousarray(frames[:, y0:y1, x0:x1]), n_new, start, params,
+                  None if maps is None else maps.for_box((y0, y1, x0, x1)))
         for i, (y0, y1, x0, x1) in enumerate(boxes)
     )
     # Finished rows go straight to uint8: the float accumulator covers only the
@@ -273,6 +288,11 @@ def synthesize_texture(
         if on_progress:
             on_progress(done, len(boxes))
     new = stitcher.result()
+    if maps is not None:  # per pixel, not per patch
+        moving = ~maps.constant
+        lags_h = np.bincount(maps.lags[moving]).tolist() if moving.any() else []
+        dims_h = np.bincount(maps.dims[moving]).tolist() if moving.any() else []
+        const = int(maps.constant.sum())
     stats = {
         "method": "kernel",
         "patches": len(boxes),
@@ -283,6 +303,7 @@ def synthesize_texture(
         "channels_span_capped": capped,
         "constant_channels": const,
         "patch_seconds_total": round(worker_s, 3),
+        "estimate_seconds": round(t_est, 3),
         "seconds": round(time.perf_counter() - t0, 3),
     }
     stats["border_lines"] = grid.border_lines()
