@@ -283,8 +283,10 @@ def long_synthesis_report(
     clamped : bool
         The synthesis was clamped to the ASF limits: standard deviations are
         then compared with those of the clamped source (a channel the limits
-        pin for the whole clip cannot move); everything else is always
-        compared with ``source`` as given.
+        pin for the whole clip cannot move; channels whose spread clamping
+        cuts below a quarter are left out and listed in
+        ``std_pinned_channels``); everything else is always compared with
+        ``source`` as given.
 
     Returns
     -------
@@ -345,6 +347,14 @@ def long_synthesis_report(
     lev, levelled = level_series(es, enc.series_names, len(es) - 1, detrend)
     sd_s = lev.std(axis=0)
     ratios = np.array([ec[w].std(axis=0) / np.where(sd_s > 0, sd_s, 1.0) for w in wins])
+    keep = np.ones(ratios.shape[1], dtype=bool)
+    if clamped:
+        # Channels the limits pin for most of the clip (e.g. a thumb beyond its range in 303 of 306
+        # frames) keep a sliver of spread in the clamped source; their ratio says nothing.
+        keep = es.std(axis=0) >= 0.25 * enc.encode(src).std(axis=0)
+    rep["std_pinned_channels"] = [n for n, k in zip(enc.series_names, keep) if not k]
+    ratios = ratios[:, keep]
+    kept_names = [n for n, k in zip(enc.series_names, keep) if k]
     if levelled:
         raw_sd = es.std(axis=0)
         rep["std_ratio_raw"] = {
@@ -355,8 +365,8 @@ def long_synthesis_report(
     rep["std_ratio_max"] = float(ratios.max())
     lo_i = np.unravel_index(ratios.argmin(), ratios.shape)
     hi_i = np.unravel_index(ratios.argmax(), ratios.shape)
-    rep["std_ratio_min_channel"] = enc.series_names[lo_i[1]]
-    rep["std_ratio_max_channel"] = enc.series_names[hi_i[1]]
+    rep["std_ratio_min_channel"] = kept_names[lo_i[1]]
+    rep["std_ratio_max_channel"] = kept_names[hi_i[1]]
     lo, hi = LIMITS["std_ratio"]
     rep["std_ratio_fail_fraction"] = float(np.mean((ratios < lo) | (ratios > hi)))
 

@@ -1,0 +1,236 @@
+"""Motion-capture benchmark: held-out accuracy, long-synthesis checks, settings, speed.
+
+Prints markdown tables (the "Motion capture" section of BENCHMARKS.md) for every
+CMU walk in ../shared/data/cmu-mocap-asf-amc (or the bundled 07_01 alone).
+
+Run: ``.venv/bin/python benchmarks/bench_mocap.py [--quick] [--no-tuning]``
+(``--quick``: 07_01 only, no settings table, one timing run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+SHARED = Path(os.environ.get("CHAOSYNTH_SHARED_DATA", ROOT.parent / "shared" / "data")) / "cmu-mocap-asf-amc"
+
+from chaosynth.mocap.amc import read_amc  # noqa: E402
+from chaosynth.mocap.asf import read_asf  # noqa: E402
+from chaosynth.mocap.pipeline import MOCAP_DETREND, MOCAP_MODEL_OPTIONS, MOCAP_PARAMS, synthesize_motion  # noqa: E402
+from chaosynth.mocap.quality import held_out_errors, long_synthesis_report  # noqa: E402
+from chaosynth.params import PredictParams  # noqa: E402
+
+TRIALS = ("07_01", "07_02", "07_09", "02_01")
+
+
+def trials(quick: bool):
+    if SHARED.is_dir() and not quick:
+        for t in TRIALS:
+            skel = read_asf(SHARED / f"{t.split('_')[0]}.asf")
+            yield t, skel, read_amc(SHARED / f"{t}.amc", skel)
+    else:
+        skel = read_asf(ROOT / "samples" / "07.asf")
+        yield "07_01", skel, read_amc(ROOT / "samples" / "07_01.amc", skel)
+
+
+def fmt(x, nd=2):
+    return "n/a" if x is None or not np.isfinite(x) else f"{x:.{nd}f}"
+
+
+def held_out_tables(data):
+    print("### Held-out accuracy\n")
+    print("Train on the first frames of a trial, forecast the rest from the last training frame (no clamping;")
+    print("the truth is the recording).  **Angle**: mean absolute wrapped difference over the moving bone")
+    print("rotation channels, degrees.  **Position**: mean distance of the forward-kinematics joints, root")
+    print("excluded, taken *relative to the root joint* (world orientation, so heading errors count), cm.")
+    print("Zero-velocity repeats the last training frame; univariate embeds each channel alone (paper's")
+    print("comparison), otherwise with the same settings.\n")
+    for label, split in (("first two thirds (T·2/3)", lambda t: (2 * t) // 3),
+                         ("first T − 121 frames, so that 1 s is held out", lambda t: t - 121)):  # fmt: skip
+        print(f"Training on the {label}:\n")
+        print("| trial | train / test frames | method | angle 0.25 s | 0.5 s | 1 s | position 0.25 s | 0.5 s | 1 s |")
+        print("|---|---|---|---|---|---|---|---|---|")
+        wins = {"multivariate": 0, "univariate": 0}
+        for name, skel, motion in data:
+            t = motion.n_frames
+            h = held_out_errors(skel, motion.values, params=MOCAP_PARAMS, fps=motion.fps, train_frames=split(t))
+            for meth in ("multivariate", "univariate", "zero-velocity"):
+                m = h["methods"][meth]
+                a, p = m["angle_deg"], m["position_cm"]
+                bold = "**" if meth == "multivariate" else ""
+                print(f"| {name} | {h['train_frames']} / {h['test_frames']} | {bold}{meth}{bold} | "
+                      + " | ".join(fmt(v) for v in a) + " | " + " | ".join(fmt(v) for v in p) + " |")
+            mv, uv, zv = (h["methods"][k] for k in ("multivariate", "univariate", "zero-velocity"))
+            for key in ("angle_deg", "position_cm"):
+                for i in (1, 2):
+                    if np.isfinite(mv[key][i]):
+                        wins["multivariate"] += mv[key][i] < zv[key][i]
+                        wins["univariate"] += mv[key][i] < uv[key][i]
+        print()
+        print(f"Multivariate below zero-velocity in {wins['multivariate']} and below univariate in "
+              f"{wins['univariate']} of the (trial, 0.5 s / 1 s, angle / position) cells shown.\n")
+
+
+CHECKS = ("limits", "bone_lengths", "gait_period", "std", "forward_speed", "jump", "skating", "channel_jump")
+
+
+def _long_row(name, k, t, secs, r):
+    failed = [c for c in CHECKS if not r["passed"][c]]
+    return (f"| {name} | {k}x ({k * t}) | {secs:.1f} | {r['limit_violation']:.1e} | "
+            f"{r['bone_length_range_mm']:.1e} | {r['gait_period_source_s']:.3f} / {r['gait_period_synth_s']:.3f}, "
+            f"{100 * r['gait_period_worst_rel']:.1f}% | {r['std_ratio_min']:.2f} ({r['std_ratio_min_channel']})–"
+            f"{r['std_ratio_max']:.2f} ({r['std_ratio_max_channel']}) ({100 * r['std_ratio_fail_fraction']:.1f}%) | "
+            f"{r['forward_speed_source']:.3f} / {r['forward_speed_synth']:.3f}, "
+            f"{100 * r['forward_speed_worst_rel']:.1f}% | {r['jump_source_cm']:.2f} / {r['jump_synth_cm']:.2f} | "
+            f"{r['channel_jump_ratio']:.2f} ({r['channel_jump_channel']}) | "
+            f"{r['skating_source']:.3f} / {r['skating_synth']:.3f} ({r['skating_synth'] / r['skating_source']:.2f}x) | "
+            f"{', '.join(failed) or '—'} |")  # fmt: skip
+
+
+def long_tables(data):
+    print("### Long synthesis\n")
+    print("`synthesize_motion` with the defaults to 3x and 10x the source length, with `--limits asf` (the")
+    print("default: every frame clamped to the ASF limits, root shifted to keep planted feet) and `--limits")
+    print("observed` (input verbatim, continuation within the ASF limits widened to the input's own range).")
+    print("Checks on the synthesised frames against the recording.  Windows: consecutive, non-overlapping,")
+    print("one source length each.  **Std**: per encoded channel and window, synthesis / source (with asf")
+    print("limits: / clamped source, leaving out channels clamping pins; drifting channels levelled as the")
+    print("model levels them).  **Stride**: period of both feet's height (first autocorrelation peak within")
+    print("85% of the highest), whole continuation and every window.  **Speed**: net root speed per window.")
+    print("**Jump**: largest per-frame joint displacement, seam included.  **Channel jump**: largest")
+    print("per-frame change of any encoded channel / the source's largest for that channel.  **Skating**:")
+    print("mean horizontal speed of the balls of the feet on the ground (`gait.foot_skating`).  s: seconds")
+    print("for the 10x synthesis.\n")
+    print("| trial | length | s | limit excess | bone len range (mm) | stride src / syn (s), worst | "
+          "std ratio min–max (fail %) | speed src / syn (m/s), worst | jump src / syn (cm) | "
+          "channel jump | skating src / syn (m/s) | failed |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    notes = []
+    for mode in ("asf", "observed"):
+        print(f"| **--limits {mode}** | | | | | | | | | | | |")
+        for name, skel, motion in data:
+            t = motion.n_frames
+            t0 = time.perf_counter()
+            out, stats = synthesize_motion(motion, 10 * t, limits=mode)
+            secs = time.perf_counter() - t0
+            for k in (3, 10):
+                r = long_synthesis_report(skel, motion.values, out[: k * t], fps=motion.fps, detrend=MOCAP_DETREND,
+                                          clamped=mode == "asf")  # fmt: skip
+                print(_long_row(name, k, t, secs, r))
+            if mode == "asf":
+                notes.append(f"{name}: levelled {', '.join(stats['levelled'])}; {stats['input_values_clamped']} "
+                             f"input values clamped; largest contact shift {100 * stats['contact_shift_max_m']:.1f} "
+                             f"cm; std left out (pinned by limits): {', '.join(r['std_pinned_channels']) or 'none'}")
+    print()
+    for line in notes:
+        print(f"- {line}")
+    print()
+
+
+SETTINGS = [
+    ("paper / kernel defaults (k 8, h 0.5, pull 1, channel)", PredictParams(), {}, None),
+    ("+ global scaling", PredictParams(standardize="global"), {}, None),
+    ("+ k 2, pull 0.8", replace(MOCAP_PARAMS), {}, None),
+    ("+ span 3%", replace(MOCAP_PARAMS), {"max_span_fraction": 0.03}, None),
+    ("+ loop rule", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), None),
+    ("+ levelling (defaults)", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, k 1", replace(MOCAP_PARAMS, neighbours=1), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, k 3 h 1", replace(MOCAP_PARAMS, neighbours=3, bandwidth=1.0), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, pull 0.9", replace(MOCAP_PARAMS, pull=0.9), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, local linear", replace(MOCAP_PARAMS, local_linear=True), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, no branch", replace(MOCAP_PARAMS, branch=False), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
+    ("defaults, channel scaling", replace(MOCAP_PARAMS, standardize="channel"), dict(MOCAP_MODEL_OPTIONS),
+     MOCAP_DETREND),
+]
+
+
+def tuning_table(data):
+    print("### Settings\n")
+    print("All walks at 10x, no clamping (the limits are a post-process), so the figures are about the model.")
+    print("Held-out: mean multivariate angle error at 0.25 / 0.5 s (train 2/3).  Failed checks: out of")
+    print("4 walks x 2 lengths x 7 checks (limits excluded: unclamped).  Each row adds to the one above")
+    print("until the defaults; the rest change one thing.\n")
+    print("| settings | held-out angle 0.25 / 0.5 s | failed checks | std fail % | std ratio range | worst stride err | "
+          "worst speed err | jump / src | channel jump | skating / src |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    checks = [c for c in CHECKS if c not in ("limits", "channel_jump")]
+    for label, params, opts, det in SETTINGS:
+        fails, stdf, stdlo, stdhi, per, spd, jump, cj, sk, ho = 0, [], [], [], [], [], [], [], [], []
+        for _name, skel, motion in data:
+            t = motion.n_frames
+            out, _ = synthesize_motion(motion, 10 * t, params=params, model_options=opts, detrend=det, limits="none")
+            for k in (3, 10):
+                r = long_synthesis_report(skel, motion.values, out[: k * t], fps=motion.fps, detrend=det)
+                fails += sum(not r["passed"][c] for c in checks)
+                if k == 10:
+                    stdf.append(r["std_ratio_fail_fraction"])
+                    stdlo.append(r["std_ratio_min"])
+                    stdhi.append(r["std_ratio_max"])
+                    per.append(r["gait_period_worst_rel"])
+                    spd.append(r["forward_speed_worst_rel"])
+                    jump.append(r["jump_synth_cm"] / r["jump_source_cm"])
+                    cj.append(r["channel_jump_ratio"])
+                    sk.append(r["skating_synth"] / r["skating_source"])
+            h = held_out_errors(skel, motion.values, params=params, fps=motion.fps, detrend=det, model_options=opts)
+            ho.append(h["methods"]["multivariate"]["angle_deg"][:2])
+        ho = np.mean(ho, axis=0)
+        print(f"| {label} | {ho[0]:.2f} / {ho[1]:.2f} | {fails} / {len(data) * 2 * len(checks)} | "
+              f"{100 * np.mean(stdf):.1f} | {min(stdlo):.2f}–{max(stdhi):.2f} | {100 * max(per):.1f}% | "
+              f"{100 * max(spd):.1f}% | {max(jump):.2f} | {max(cj):.2f} | {max(sk):.2f} |")  # fmt: skip
+    print()
+
+
+def speed_table(repeat: int):
+    print("### Speed\n")
+    print("`chaosynth mocap samples/07_01.amc --frames 3000 -q` (316 -> 3,000 frames), a fresh process each")
+    print("time, start-up included; wall-clock seconds.\n")
+    exe = Path(sys.executable).with_name("chaosynth")
+    cmd0 = [str(exe)] if exe.exists() else [sys.executable, "-m", "chaosynth.cli.main"]
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for extra, label in (([], "AMC only"), (["--bvh", "o.bvh"], "AMC + BVH"),
+                             (["--render", "o.mp4"], "AMC + stick-figure MP4 (750 frames at 30 fps)")):  # fmt: skip
+            times = []
+            for i in range(repeat):
+                args = [a if not a.startswith("o.") else str(Path(tmp) / f"{i}{a}") for a in extra]
+                cmd = cmd0 + ["mocap", str(ROOT / "samples" / "07_01.amc"), "--frames", "3000", "-q",
+                              "-o", str(Path(tmp) / f"{i}{len(rows)}.amc"), *args]  # fmt: skip
+                t0 = time.perf_counter()
+                subprocess.run(cmd, check=True)
+                times.append(time.perf_counter() - t0)
+            rows.append((label, statistics.median(times), min(times)))
+    print("| run | median s | best s |")
+    print("|---|---|---|")
+    for label, med, best in rows:
+        print(f"| {label} | {med:.2f} | {best:.2f} |")
+    print()
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--no-tuning", action="store_true")
+    args = ap.parse_args(argv)
+    data = list(trials(args.quick))
+    print("## Motion capture\n")
+    print(f"Produced by `.venv/bin/python benchmarks/bench_mocap.py{' --quick' if args.quick else ''}` "
+          f"({', '.join(d[0] for d in data)}, 120 fps).\n")
+    held_out_tables(data)
+    long_tables(data)
+    if not (args.quick or args.no_tuning):
+        tuning_table(data)
+    speed_table(1 if args.quick else 3)
+
+
+if __name__ == "__main__":
+    main()
