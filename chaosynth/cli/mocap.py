@@ -19,6 +19,25 @@ MOCAP_MODEL = dict(neighbours=2, bandwidth=0.5, pull=0.8, local_linear=False)
 MOCAP_STANDARDIZE = "global"
 
 
+def _plain(obj):
+    """JSON-safe copy: numpy scalars to Python numbers, NaN and infinities to None (strict JSON)."""
+    import math
+
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple, np.ndarray)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, (bool, np.bool_)):
+        return bool(obj)
+    if isinstance(obj, (int, np.integer)):
+        return int(obj)
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if math.isfinite(obj) else None
+    return obj
+
+
 def find_skeleton(amc: Path) -> Path:
     """The ASF beside ``amc``: same stem (``walk.amc`` -> ``walk.asf``), or the CMU
     subject prefix (``07_01.amc`` -> ``07.asf``)."""
@@ -221,7 +240,7 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
                    "total": round(t_end - t0, 3)},
     }  # fmt: skip
     if as_json:
-        emit_json(summary)
+        emit_json(_plain(summary))
     elif not quiet:
         info(f"wrote {', '.join(v for k, v in written.items() if k != 'render_frames')}: {frames} frames "
              f"({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s", quiet)  # fmt: skip
@@ -302,7 +321,7 @@ def _positions(inp, output, frames, start, reference_joint, params, quiet, force
                    "write": round(t_end - t_synth, 3), "total": round(t_end - t0, 3)},
     }  # fmt: skip
     if as_json:
-        emit_json(summary)
+        emit_json(_plain(summary))
     else:
         info(f"wrote {out}: {frames} frames ({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s",
              quiet)

@@ -107,6 +107,16 @@ def test_bvh_and_render_are_readable(runner, walk_dir, tmp_path):
     assert json.loads(r.stdout)["outputs"]["render_frames"] == 90
 
 
+def test_json_is_strict(runner, walk_dir, tmp_path):
+    r = _run(runner, walk_dir / "07_01.amc", "-o", tmp_path / "h.amc", "--frames", "330", "--held-out", "--json", "-q")
+    assert r.exit_code == 0, r.output
+    assert "NaN" not in r.stdout and "Infinity" not in r.stdout
+    obj = json.loads(r.stdout)
+    assert obj["held_out"]["methods"]["multivariate"]["angle_deg"][2] is None  # 1 s is beyond the held-out third
+    assert obj["held_out"]["methods"]["zero-velocity"]["angle_deg"][1] > obj["held_out"]["methods"][
+        "multivariate"]["angle_deg"][1]
+
+
 def test_univariate_and_start(runner, walk_dir, tmp_path):
     out = tmp_path / "u.amc"
     r = _run(runner, walk_dir / "07_01.amc", "-o", out, "--frames", "300", "--start", "250", "--univariate",
