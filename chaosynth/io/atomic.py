@@ -60,6 +60,11 @@ def atomic_path(output: str | os.PathLike, *, directory: bool = False) -> Iterat
         tmp = Path(name)
     try:
         yield tmp
+        # mkstemp/mkdtemp create owner-only files; give the output the usual
+        # permissions (0666 / 0777 less the umask), like any newly written file.
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, (0o777 if directory or tmp.is_dir() else 0o666) & ~umask)
         if directory and out.is_dir():
             shutil.rmtree(out)
         os.replace(tmp, out)
