@@ -82,20 +82,23 @@ def test_local_cluster_matches_serial_and_pool(clip, serial, dask_ex):
 
 @needs_dask
 def test_workers_receive_one_patch_only(clip, dask_ex):
-    """Every task carries one patch's pixels (25x25 at most), never the clip."""
+    """Every patch task carries one patch's pixels (25x25 at most), every estimate task a chunk of series."""
     seen = []
 
     class Spy(cf.Executor):
         max_workers = 2
 
         def submit(self, fn, *args):
-            seen.extend(a for a in args if isinstance(a, PatchTask))
+            seen.extend(args)
             return dask_ex.submit(fn, *args)
 
     synthesize_texture(clip, N_NEW, params=PARAMS, executor=Spy())
-    assert len(seen) == 9
-    assert all(t.data.shape[0] == clip.shape[0] and t.data.shape[1] <= 25 and t.data.shape[2] <= 25 for t in seen)
-    assert sum(t.data.nbytes for t in seen) < 3 * clip.nbytes
+    patches = [t for t in seen if isinstance(t, PatchTask)]
+    chunks = [t for t in seen if not isinstance(t, PatchTask)]  # per-pixel lag/dimension estimates
+    assert len(patches) == 9
+    assert all(t.data.shape[0] == clip.shape[0] and t.data.shape[1] <= 25 and t.data.shape[2] <= 25 for t in patches)
+    assert sum(t.data.nbytes for t in patches) < 3 * clip.nbytes
+    assert all(t.series.shape[1] <= 2048 for t in chunks)
 
 
 @needs_dask
@@ -121,7 +124,7 @@ def _blas_threads():
 
 def _flaky(fn, task, marker_dir, index, mode):
     """Run ``fn(task)``; for patch ``index``: die/raise on the first try (``once``) or always."""
-    if task.index == index:
+    if isinstance(task, PatchTask) and task.index == index:
         marker = Path(marker_dir) / f"tried-{index}"
         first = not marker.exists()
         marker.touch()
@@ -206,3 +209,53 @@ def test_unreachable_scheduler_is_a_one_line_error():
 
     with pytest.raises(ChaosynthError, match="cannot connect to the dask scheduler at tcp://127.0.0.1:9"):
         dask_executor("tcp://127.0.0.1:9", connect_timeout="1s")
+
+
+# ------------------------------------------------------------------ bounded work in flight
+
+
+class _Counting(cf.Executor):
+    """Serial executor that records how many submitted tasks were not yet collected."""
+
+    max_workers = 1
+
+    def __init__(self):
+        self.live = 0
+        self.most = 0
+        self.kinds = set()
+
+    def submit(self, fn, *args):
+        self.live += 1
+        self.most = max(self.most, self.live)
+        self.kinds.add(type(args[0]).__name__)
+        fut = cf.Future()
+        fut.set_result(fn(*args))
+        outer = self
+
+        class Tracked(cf.Future):
+            def result(self, timeout=None):
+                outer.live -= 1
+                return fut.result()
+
+        return Tracked()
+
+
+def test_tasks_in_flight_are_bounded(clip, serial, monkeypatch):
+    from chaosynth.texture import pipeline
+
+    monkeypatch.setattr(pipeline, "IN_FLIGHT_PER_WORKER", 3)
+    ex = _Counting()
+    new, _ = synthesize_texture(clip, N_NEW, params=PARAMS, executor=ex)
+    assert np.array_equal(new, serial)
+    assert ex.most == 3 and ex.kinds == {"PatchTask", "PixelEstimateTask"}
+
+
+def test_streamed_pixel_maps_equal_the_clip_estimate(clip):
+    from chaosynth.texture.estimate import estimate_pixel_maps
+    from chaosynth.texture.pipeline import pixel_maps_streamed
+
+    opts = dict(max_dim=10, dim_method="fnn", fnn_threshold=0.05)
+    ref = estimate_pixel_maps(clip, options=opts, chunk_pixels=500)
+    got = pixel_maps_streamed(clip, options=opts, chunk_pixels=500, executor=_Counting(), in_flight=2)
+    for k in ("lags", "dims", "constant"):
+        assert np.array_equal(getattr(ref, k), getattr(got, k))

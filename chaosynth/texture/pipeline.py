@@ -19,7 +19,6 @@ import numpy as np
 from chaosynth.embedding.estimate import EmbeddingEstimate
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
-from chaosynth.texture.estimate import estimate_pixel_maps
 from chaosynth.texture.patches import PatchGrid, StreamingStitcher
 
 #: Patch tasks kept in flight per worker: enough to hide a slow patch, few
@@ -124,22 +123,19 @@ def _executor_workers(executor) -> int:
     return max(1, os.cpu_count() or 1)
 
 
-def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
-                ) -> Iterator[tuple[int, np.ndarray, dict]]:
-    """Results of :func:`synthesize_patch` over ``tasks``, in task order.
+def _bounded_map(fn, tasks: Iterable, executor, in_flight: int | None, fail) -> Iterator:
+    """``fn(task)`` over ``tasks`` in order, at most ``in_flight`` submitted ahead.
 
-    At most ``in_flight`` tasks (default :data:`IN_FLIGHT_PER_WORKER` per
-    worker) are submitted ahead of the one being consumed, so the tasks are
-    built lazily and memory stays bounded however many patches there are.  A
-    task that fails raises :func:`patch_failure` after cancelling the rest.
+    ``fail(task_label, exc)`` builds the exception raised when a task fails;
+    the label is ``task.index``.  Pending tasks are cancelled on the way out.
     """
     it = iter(tasks)
     if executor is None:
         for task in it:
             try:
-                yield synthesize_patch(task)
+                yield fn(task)
             except Exception as exc:
-                raise patch_failure(task.index, boxes[task.index], exc) from exc
+                raise fail(task.index, exc) from exc
         return
     if in_flight is None:
         in_flight = IN_FLIGHT_PER_WORKER * _executor_workers(executor)
@@ -148,7 +144,7 @@ def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: 
     def submit_next() -> None:
         task = next(it, None)
         if task is not None:
-            pending.append((task.index, executor.submit(synthesize_patch, task)))
+            pending.append((task.index, executor.submit(fn, task)))
 
     try:
         for _ in range(max(1, int(in_flight))):
@@ -158,13 +154,79 @@ def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: 
             try:
                 res = fut.result()
             except Exception as exc:
-                raise patch_failure(index, boxes[index], exc) from exc
+                raise fail(index, exc) from exc
             del fut
             submit_next()
             yield res
     finally:
         for _, fut in pending:
             fut.cancel()
+
+
+def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
+                ) -> Iterator[tuple[int, np.ndarray, dict]]:
+    """Results of :func:`synthesize_patch` over ``tasks``, in task order.
+
+    At most ``in_flight`` tasks (default :data:`IN_FLIGHT_PER_WORKER` per
+    worker) are submitted ahead of the one being consumed, so the tasks are
+    built lazily and memory stays bounded however many patches there are.  A
+    task that fails raises :func:`patch_failure` after cancelling the rest.
+    """
+    return _bounded_map(synthesize_patch, tasks, executor, in_flight,
+                        lambda index, exc: patch_failure(index, boxes[index], exc))
+
+
+def _chunk_pixels_default() -> int:
+    import inspect
+
+    from chaosynth.texture.estimate import estimate_pixel_maps
+
+    return int(inspect.signature(estimate_pixel_maps).parameters["chunk_pixels"].default)
+
+
+def pixel_maps_streamed(frames: np.ndarray, *, options: dict, executor=None, chunk_pixels: int | None = None,
+                        in_flight: int | None = None):
+    """:func:`chaosynth.texture.estimate.estimate_pixel_maps`, with chunks built as they are submitted.
+
+    Same chunks (so the same maps, bit for bit), but each chunk's float64
+    series is made only when its task is submitted and at most ``in_flight``
+    are alive, instead of the whole clip in float64 (8 bytes a sample) at once.
+    """
+    from chaosynth.texture.estimate import PixelEstimateTask, PixelMaps, estimate_chunk
+
+    t, h, w, c = frames.shape
+    flat = frames.reshape(t, h * w * c)
+    n = flat.shape[1]
+    step = _chunk_pixels_default() if chunk_pixels is None else int(chunk_pixels)
+    opts = dict(options)
+    tasks = (
+        PixelEstimateTask(i, flat[:, s : s + step].astype(np.float64), opts)
+        for i, s in enumerate(range(0, n, step))
+    )
+
+    def fail(index, exc):
+        a, b = index * step, min(n, (index + 1) * step)
+        y0, y1 = a // (w * c), (b - 1) // (w * c) + 1
+        return _chunk_failure(index, a, b, y0, y1, exc)
+
+    lags = np.empty(n, dtype=np.int64)
+    dims = np.empty(n, dtype=np.int64)
+    const = np.empty(n, dtype=bool)
+    for i, lg, dm, cs in _bounded_map(estimate_chunk, tasks, executor, in_flight, fail):
+        a = i * step
+        lags[a : a + lg.size], dims[a : a + lg.size], const[a : a + lg.size] = lg, dm, cs
+    shape = (h, w, c)
+    return PixelMaps(lags.reshape(shape), dims.reshape(shape), const.reshape(shape))
+
+
+def _chunk_failure(index: int, a: int, b: int, y0: int, y1: int, exc: BaseException) -> ChaosynthError:
+    where = f"lag/dimension estimate {index} (series {a}:{b}, image rows {y0}:{y1})"
+    if isinstance(exc, ChaosynthError):
+        try:
+            return type(exc)(f"{where}: {exc}")
+        except Exception:  # pragma: no cover
+            return PatchError(f"{where}: {exc}")
+    return PatchError(f"{where} failed: {_describe(exc)}")
 
 
 def _merge_hist(acc: list[int], h: list[int]) -> list[int]:
@@ -261,7 +323,7 @@ def synthesize_texture(
     maps = None
     if overlap > 0 and (params.lags is None or params.dims is None):
         # Pixels are shared by overlapping patches: estimate every pixel once.
-        maps = estimate_pixel_maps(frames, executor=executor, options=dict(
+        maps = pixel_maps_streamed(frames, executor=executor, options=dict(
             lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
             dim_method=params.dim_method, fnn_threshold=params.fnn_threshold))
     t_est = time.perf_counter() - t0
