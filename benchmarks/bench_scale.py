@@ -200,19 +200,19 @@ def sweep_row(kind: str, width: int, height: int, frames: int, res: dict) -> dic
         "kind": kind, "size": f"{width}x{height}", "pixels": width * height, "frames": frames,
         "output": st["output_frames"], "patches": st["patches"], "wall": res["wall"],
         "wall_synth": st["timing"]["synthesize"], "per_patch": st["patch_seconds_total"] / st["patches"],
-        "cpu": res["cpu"],
+        "cpu": res["cpu"], "estimate": st.get("estimate_seconds", 0.0),
         "peak_mb": res["peak_mb"], "peak_single_mb": res["peak_single_mb"], "load": res["load"],
     }
 
 
-TABLE_HEAD = ("| clip | pixels | input → output frames | patches | wall s | synth s | CPU s (all processes) | "
-              "CPU s/patch | peak MB (tree) | largest process MB | load |\n"
-              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|")
+TABLE_HEAD = ("| clip | pixels | input → output frames | patches | wall s | synth s | of which estimate s | "
+              "CPU s (all processes) | CPU s/patch | peak MB (tree) | largest process MB | load |\n"
+              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
 
 
 def table_row(r: dict) -> str:
     return (f"| {r['size']}x{r['frames']} | {r['pixels']:,} | {r['frames']} → {r['output']} | {r['patches']:,} | "
-            f"{r['wall']:.1f} | {r['wall_synth']:.1f} | {r['cpu']:.1f} | {r['cpu'] / r['patches']:.3f} | "
+            f"{r['wall']:.1f} | {r['wall_synth']:.1f} | {r['estimate']:.1f} | {r['cpu']:.1f} | {r['cpu'] / r['patches']:.3f} | "
             f"{r['peak_mb']:.0f} | {r['peak_single_mb']:.0f} | {r['load']:.1f} |")
 
 
@@ -266,59 +266,91 @@ def texture_params():
     return predict_params(kw, standardize="none")
 
 
-def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[list[str], float]:
+def _profiled(fn, items, repeat_plain: bool = True):
+    """(plain seconds, profiled seconds, pstats.Stats) of ``fn`` over ``items``, one BLAS thread."""
     from threadpoolctl import threadpool_limits
 
-    from chaosynth.texture.pipeline import PatchTask, synthesize_patch
-
-    params = texture_params()
-    clip = make_clip(src, 320, 240, frames)
-    rng = np.random.default_rng(0)
-    boxes = [(int(rng.integers(0, 240 - 25)), int(rng.integers(0, 320 - 25))) for _ in range(n_patches)]
-    tasks = [PatchTask(i, np.ascontiguousarray(clip[:, y : y + 25, x : x + 25, None]), 2 * frames, frames - 1,
-                       params) for i, (y, x) in enumerate(boxes)]
     with threadpool_limits(1):
-        synthesize_patch(tasks[0])  # warm-up (imports, caches)
+        fn(items[0])  # warm-up (imports, caches)
         t0 = time.perf_counter()
-        for task in tasks:
-            synthesize_patch(task)
-        plain = (time.perf_counter() - t0) / n_patches
+        for it in items:
+            fn(it)
+        plain = time.perf_counter() - t0
         prof = cProfile.Profile()
         t0 = time.perf_counter()
         prof.enable()
-        for task in tasks:
-            synthesize_patch(task)
+        for it in items:
+            fn(it)
         prof.disable()
-        total = (time.perf_counter() - t0) / n_patches
-    st = pstats.Stats(prof)
-    cum = {}
-    for (file, _line, name), (_cc, _nc, tt, ct, _callers) in st.stats.items():
-        cum.setdefault(name, []).append((file, ct, tt))
+        profiled = time.perf_counter() - t0
+    return plain, profiled, pstats.Stats(prof)
 
-    def ct_of(name, file_part=None):
-        return sum(ct for f, ct, _ in cum.get(name, []) if file_part is None or file_part in f) / n_patches
 
-    mi = ct_of("delayed_mutual_information") + ct_of("choose_lag")
-    fnn = ct_of("false_nearest_neighbours")
-    fit = ct_of("fit", "predict/kernel.py")
-    fc = ct_of("forecast", "predict/kernel.py")
-    parts = [("mutual information (lag): `delayed_mutual_information`, `choose_lag`", mi),
-             ("false nearest neighbours (dimension): `false_nearest_neighbours`", fnn),
-             ("rest of `KernelPredictor.fit` (constant channels, embedding, attractor scale)", fit - mi - fnn),
-             ("forecast loop: `KernelPredictor.forecast`", fc),
-             ("outside the model (reshape, casts, stats)", total - fit - fc)]
-    lines = [f"Per patch, 25x25 grey, {frames} input frames → {2 * frames} new, mean of {n_patches} patches "
-             f"of a 320x240 flag clip, one BLAS thread: **{plain:.3f} s** ({total:.3f} s under cProfile, which "
-             f"inflates the many small calls of the forecast loop; shares below are of the profiled time).", "",
-             "| stage | s/patch | share |", "|---|---:|---:|"]
-    for label, sec in parts:
-        lines.append(f"| {label} | {sec:.3f} | {100 * sec / total:.0f}% |")
-    lines += ["", "Top functions by own time:", "", "| function | own s/patch | calls/patch |", "|---|---:|---:|"]
-    items = sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:12]
-    for (file, line, name), (_cc, nc, tt, _ct, _callers) in items:
+def _cum(st: pstats.Stats, name: str, file_part: str | None = None) -> float:
+    return sum(ct for (file, _l, fn), (_cc, _nc, _tt, ct, _c) in st.stats.items()
+               if fn == name and (file_part is None or file_part in file))
+
+
+def _top(st: pstats.Stats, per: float, unit: str, n: int = 10) -> list[str]:
+    lines = [f"| function | own s/{unit} | calls/{unit} |", "|---|---:|---:|"]
+    for (file, line, name), (_cc, nc, tt, _ct, _callers) in sorted(st.stats.items(), key=lambda kv: -kv[1][2])[:n]:
         where = f"{Path(file).parent.name}/{Path(file).name}:{line}" if file != "~" else "builtin"
-        lines.append(f"| `{name}` ({where}) | {tt / n_patches:.4f} | {nc / n_patches:.0f} |")
-    return lines, total
+        lines.append(f"| `{name}` ({where}) | {tt / per:.4f} | {nc / per:.0f} |")
+    return lines
+
+
+def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[list[str], float]:
+    """Where the time goes: the per-pixel estimate (MI, FNN) and the per-patch fit and forecast."""
+    from chaosynth.texture.estimate import PixelEstimateTask, estimate_chunk, estimate_pixel_maps
+    from chaosynth.texture.pipeline import PatchTask, synthesize_patch
+
+    params = texture_params()
+    opts = dict(lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
+                dim_method=params.dim_method, fnn_threshold=params.fnn_threshold)
+    clip = make_clip(src, 100, 100, frames)[..., None]  # a 100x100 window of the flag
+    t = clip.shape[0]
+    flat = clip.reshape(t, -1)
+    step = 2048
+    chunks = [PixelEstimateTask(i, flat[:, a : a + step].astype(np.float64), opts)
+              for i, a in enumerate(range(0, flat.shape[1], step))]
+    e_plain, e_prof, e_st = _profiled(estimate_chunk, chunks)
+    n_px = flat.shape[1]
+    mi = _cum(e_st, "delayed_mutual_information") + _cum(e_st, "choose_lag")
+    fnn = _cum(e_st, "false_nearest_neighbours")
+
+    maps = estimate_pixel_maps(clip, options=opts)
+    rng = np.random.default_rng(0)
+    boxes = [(int(y), int(y) + 25, int(x), int(x) + 25) for y, x in rng.integers(0, 100 - 25, (n_patches, 2))]
+    tasks = [PatchTask(i, np.ascontiguousarray(clip[:, y0:y1, x0:x1]), 2 * frames, frames - 1, params,
+                       maps.for_box((y0, y1, x0, x1))) for i, (y0, y1, x0, x1) in enumerate(boxes)]
+    p_plain, p_prof, p_st = _profiled(synthesize_patch, tasks)
+    fit = _cum(p_st, "fit", "predict/kernel.py")
+    fc = _cum(p_st, "forecast", "predict/kernel.py")
+    nbr = _cum(p_st, "_neighbours", "predict/kernel.py")
+    per_px = e_plain / n_px
+    per_patch = p_plain / n_patches
+    hd_px, hd_patches = 1280 * 720, 4080
+    lines = [
+        f"cProfile, one BLAS thread, 25x25 grey patches of the flag, {frames} input frames → {2 * frames} new "
+        f"(cProfile inflates the many small calls; shares are of the profiled time, seconds are unprofiled).", "",
+        "| stage | unprofiled | share of its stage |", "|---|---:|---:|",
+        f"| **per-pixel estimate** (`texture.estimate`, once per clip, {len(chunks)} chunks of ≤{step} series) | "
+        f"{1e6 * per_px:.0f} µs/pixel | 100% |",
+        f"| · mutual information (`delayed_mutual_information`, `choose_lag`) | | {100 * mi / e_prof:.0f}% |",
+        f"| · false nearest neighbours (`false_nearest_neighbours`) | | {100 * fnn / e_prof:.0f}% |",
+        f"| **per patch** (`synthesize_patch` with its slice of the maps, mean of {n_patches}) | "
+        f"{per_patch:.3f} s/patch | 100% |",
+        f"| · `KernelPredictor.fit` (embedding, attractor scale) | | {100 * fit / p_prof:.0f}% |",
+        f"| · forecast loop (`KernelPredictor.forecast`) | | {100 * fc / p_prof:.0f}% |",
+        f"| · · of which neighbour search (`_neighbours`) | | {100 * nbr / p_prof:.0f}% |",
+        "",
+        f"For the 1280x720x100 goal clip this predicts {per_px * hd_px:.0f} CPU s of estimate "
+        f"({hd_px:,} pixels) and {per_patch * hd_patches:.0f} CPU s of patches ({hd_patches:,} patches): "
+        f"{(per_px * hd_px + per_patch * hd_patches) / 2:.0f} s on two idle cores.", "",
+        "Top functions of the estimate (per 1000 pixels):", "", *_top(e_st, n_px / 1000, "1000 px"), "",
+        "Top functions of a patch:", "", *_top(p_st, n_patches, "patch"),
+    ]
+    return lines, per_patch
 
 
 # --------------------------------------------------------------------------- main
