@@ -205,3 +205,19 @@ def test_evaluate_video_known_answers(rng):
     cols, rows = E.table(s)
     assert [r[0] for r in rows] == ["loop", "last"] and len(cols) == len(rows[0])
     json.dumps(s, allow_nan=False)
+
+
+def test_kernel_settings_come_from_the_texture_command_and_its_config(small_clip, tmp_path):
+    from chaosynth.cli.texture import TEXTURE_MODEL
+
+    path, _ = small_clip
+    res = _run("evaluate", path, "--methods", "kernel", "--length", "1.5", "--jobs", "1", "--json", "-q")
+    kernel = json.loads(res.stdout)["methods"]["kernel"]
+    for key, value in TEXTURE_MODEL.items():
+        assert kernel[key] == value
+    assert kernel["standardize"] == "none"
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[texture]\nneighbours = 3\n")
+    res = _run("--config", cfg, "evaluate", path, "--methods", "kernel", "--length", "1.5", "--jobs", "1", "--json", "-q")
+    assert res.exit_code == 0, res.output
+    assert json.loads(res.stdout)["methods"]["kernel"]["neighbours"] == 3
