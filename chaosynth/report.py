@@ -108,9 +108,11 @@ def tile_clips(clips: list[tuple[str, np.ndarray, np.ndarray | None]], *, target
 
 def _write_clip(folder: Path, stem: str, frames: np.ndarray, fps: float) -> dict:
     """``stem.mp4`` (all frames) and ``stem.gif`` (at most MAX_GIF_FRAMES, subsampled)."""
-    from chaosynth.io.video import write_video
+    from chaosynth.io.video import VideoWriter, write_video
 
-    write_video(folder / f"{stem}.mp4", frames, fps)
+    with VideoWriter(folder / f"{stem}.mp4", fps, frames.shape[1:], preset="veryfast") as w:
+        for f in frames:
+            w.write(f)
     step = max(1, math.ceil(len(frames) / MAX_GIF_FRAMES))
     write_video(folder / f"{stem}.gif", frames[::step], fps / step)
     return {"mp4": f"{stem}.mp4", "gif": f"{stem}.gif", "gif_step": step}
