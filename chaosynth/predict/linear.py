@@ -61,7 +61,7 @@ class PCABasis:
 
 
 def pca_basis(x: np.ndarray, n_components: int) -> PCABasis:
-    """Thin PCA of ``x [shape=(T, C)]`` through the T x T Gram matrix.
+    """Thin PCA of ``x [shape=(T, C)]`` through the smaller of its Gram and covariance matrices.
 
     Parameters
     ----------
@@ -81,22 +81,31 @@ def pca_basis(x: np.ndarray, n_components: int) -> PCABasis:
     Notes
     -----
     Memory is O(T * C) (the centred copy and the ``(n, C)`` directions) plus the
-    ``(T, T)`` Gram matrix; no C x C matrix is formed.
+    smaller of the ``(T, T)`` Gram and the ``(C, C)`` covariance matrices.
     """
     n_components = positive_int(n_components, "n_components")
-    t = x.shape[0]
+    t, c = x.shape
     mean = x.mean(axis=0)
     xc = x - mean
-    gram = xc @ xc.T
-    w, u = np.linalg.eigh(gram)
-    w, u = w[::-1], u[:, ::-1]
+    if c < t:
+        # Few channels, long series (a scalar series, a mocap body): the C x C
+        # covariance is the small matrix; eigen-decompose it instead.
+        w, v = np.linalg.eigh(xc.T @ xc)
+        w, v = w[::-1], v[:, ::-1]
+    else:
+        w, u = np.linalg.eigh(xc @ xc.T)
+        w, u = w[::-1], u[:, ::-1]
     w_max = float(w[0]) if w.size else 0.0
-    rank = int(np.sum(w > w_max * max(t, 1) * _GRAM_RTOL)) if w_max > 0 else 0
+    rank = int(np.sum(w > w_max * max(t, c, 1) * _GRAM_RTOL)) if w_max > 0 else 0
     n = min(n_components, t - 1, rank)
     s = np.sqrt(w[:n])
-    u = u[:, :n]
-    components = (u.T @ xc) / s[:, None] if n else np.zeros((0, x.shape[1]))
-    states = u * s
+    if c < t:
+        components = v[:, :n].T.copy()
+        states = xc @ v[:, :n]
+    else:
+        u = u[:, :n]
+        components = (u.T @ xc) / s[:, None] if n else np.zeros((0, c))
+        states = u * s
     return PCABasis(mean=mean, components=components, states=states, singular_values=s)
 
 
