@@ -32,7 +32,7 @@ def load_for_model(path: str, *, min_length: int = 8):
 @click.argument("input", type=click.Path(dir_okay=False))
 @click.option("--steps", "-n", type=click.IntRange(min=1), required=True, help="New samples to forecast.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows.")
-@model_options
+@model_options(local_linear=True)
 @quiet_option
 @force_option
 @json_option
