@@ -47,6 +47,7 @@ from typing import Callable, Mapping
 
 import numpy as np
 
+from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
@@ -169,7 +170,7 @@ def _cumulative(per_frame: np.ndarray, horizons) -> dict:
 
 
 def _tidy(value):
-    return M._jsonable(value)
+    return jsonable(value)
 
 
 @dataclass

@@ -31,6 +31,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
+from chaosynth.jsonsafe import jsonable
+
 from chaosynth.errors import ParameterError
 from chaosynth.validation import positive_float, positive_int
 
@@ -160,22 +162,6 @@ def _ratio(num: float, den: float) -> float:
 
 def _windows(n: int, window: int) -> list[tuple[int, int]]:
     return [(s, s + window) for s in range(0, n - window + 1, window)]
-
-
-def _jsonable(value):
-    """Plain Python numbers; non-finite floats become None (strict JSON)."""
-    if isinstance(value, dict):
-        return {k: _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_jsonable(v) for v in (value.tolist() if isinstance(value, np.ndarray) else value)]
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)):
-        return int(value)
-    if isinstance(value, (float, np.floating)):
-        f = float(value)
-        return f if math.isfinite(f) else None
-    return value
 
 
 def temporal_sigma(video) -> float:
@@ -1090,4 +1076,4 @@ def texture_report(
         report["seam_ratio_source"] = r_src
         report["seam_ratio_synth"] = r_syn
         report["seam_ratio_change"] = r_syn / r_src - 1.0
-    return _jsonable(report)
+    return jsonable(report)

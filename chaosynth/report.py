@@ -29,6 +29,8 @@ from pathlib import Path
 
 import numpy as np
 
+from chaosynth.jsonsafe import jsonable
+
 from chaosynth.io.atomic import atomic_path
 from chaosynth.plots import _plt
 
@@ -502,16 +504,8 @@ def write_report(directory, ev, summary: dict, *, title: str) -> Path:
             clips = _mocap_clips(tmp, ev)
         else:
             pictures = _series_plots(tmp, ev)
-        (tmp / "summary.json").write_text(json.dumps(summary, default=_json_default), encoding="utf-8")
+        (tmp / "summary.json").write_text(json.dumps(jsonable(summary), allow_nan=False, default=str), encoding="utf-8")
         (tmp / "report.html").write_text(_page(title, summary, pictures, clips), encoding="utf-8")
     return Path(directory) / "report.html"
 
 
-def _json_default(o):
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)

@@ -8,6 +8,7 @@ import math
 import numpy as np
 import pytest
 
+from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ParameterError
 
@@ -238,7 +239,7 @@ def test_horizon_errors(rng):
     assert res["all"]["mse"] == pytest.approx(np.mean(np.arange(8) ** 2))
     mean_frame = np.broadcast_to(truth.mean(axis=0), truth.shape)
     assert M.horizon_errors(truth, mean_frame, ("all",), with_ssim=False)["all"]["nrmse"] == pytest.approx(1.0)
-    json.dumps(M._jsonable(res), allow_nan=False)
+    json.dumps(jsonable(res), allow_nan=False)
 
 
 def test_per_frame_errors_agree_with_horizons_and_valid_time(rng):

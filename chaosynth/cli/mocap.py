@@ -19,23 +19,7 @@ MOCAP_MODEL = dict(neighbours=2, bandwidth=0.5, pull=0.8, local_linear=False)
 MOCAP_STANDARDIZE = "global"
 
 
-def _plain(obj):
-    """JSON-safe copy: numpy scalars to Python numbers, NaN and infinities to None (strict JSON)."""
-    import math
-
-    import numpy as np
-
-    if isinstance(obj, dict):
-        return {str(k): _plain(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple, np.ndarray)):
-        return [_plain(v) for v in obj]
-    if isinstance(obj, (bool, np.bool_)):
-        return bool(obj)
-    if isinstance(obj, (int, np.integer)):
-        return int(obj)
-    if isinstance(obj, (float, np.floating)):
-        return float(obj) if math.isfinite(obj) else None
-    return obj
+from chaosynth.jsonsafe import jsonable as _plain  # noqa: E402
 
 
 def find_skeleton(amc: Path) -> Path:

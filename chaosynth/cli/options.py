@@ -95,20 +95,10 @@ def predict_params(kw: dict, **extra):
 
 
 def emit_json(obj) -> None:
-    """Write one JSON object on stdout."""
-    click.echo(json.dumps(obj, indent=None, sort_keys=False, default=_json_default))
+    """Write one strict JSON object on stdout (NaN and infinities as null)."""
+    from chaosynth.jsonsafe import jsonable
 
-
-def _json_default(o):
-    import numpy as np
-
-    if isinstance(o, np.integer):
-        return int(o)
-    if isinstance(o, np.floating):
-        return float(o)
-    if isinstance(o, np.ndarray):
-        return o.tolist()
-    return str(o)
+    click.echo(json.dumps(jsonable(obj), indent=None, sort_keys=False, allow_nan=False, default=str))
 
 
 def info(msg: str, quiet: bool) -> None:
