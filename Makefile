@@ -20,7 +20,7 @@ test: install
 
 demo: install
 	mkdir -p $(DEMO)
-	$(BIN)/chaosynth texture samples/tree.avi --frames 204 --gray -o $(DEMO)/tree.synth.mkv --force
+	$(BIN)/chaosynth texture samples/tree.avi --input-frames 50 --frames 150 --gray -o $(DEMO)/tree.synth.mkv --force
 	$(BIN)/python -c "from chaosynth.io.video import read_video, write_video; c = read_video('$(DEMO)/tree.synth.mkv'); write_video('$(DEMO)/tree.synth.mp4', c.frames, c.fps); write_video('$(DEMO)/tree.synth.gif', c.frames, c.fps)"
 	@echo "demo written to $(DEMO)/"
 

@@ -32,7 +32,7 @@ CLIPS = [
     ("gpeyre-siims2014/waterfall1_exemplar.avi", None),
     ("gpeyre-siims2014/waterfall3_exemplar.avi", None),
     ("gpeyre-siims2014/goldenlines_exemplar.avi", None),
-    ("opencv-samples/tree.avi", None),
+    ("opencv-samples/tree.avi", None),  # first 50 frames: a hand enters the picture from frame 54
     ("dyntex-clips/571c110_flag.avi", 128),
     ("dyntex-clips/55fa210_boiling_water.avi", 128),
 ]
@@ -43,7 +43,7 @@ PAPER = dict(patch=25, overlap=0, params=PredictParams(standardize="none", bandw
 
 
 def load(name, crop):
-    fr = read_video(DATA / name, gray=True).frames
+    fr = read_video(DATA / name, gray=True, max_frames=50 if name.endswith("tree.avi") else None).frames
     if crop:
         h, w = fr.shape[1:3]
         y, x = (h - crop) // 2, (w - crop) // 2
@@ -77,10 +77,13 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true", help="only the 64x64 clips")
     ap.add_argument("--variants", action="store_true", help="also the paper-literal variant and the naive loop")
+    ap.add_argument("--only", default=None, help="only clips whose name contains this")
     args = ap.parse_args()
     if not DATA.is_dir():
         sys.exit(f"{DATA} is absent: this benchmark needs the shared data")
     clips = CLIPS[:5] if args.quick else CLIPS
+    if args.only:
+        clips = [c for c in clips if args.only in c[0]]
     ex, close = make_executor(2)
     print("Columns: sat = output pixels at 0/255 beyond the source's share; sd = windowed temporal std ratio "
           "(min-max, window T/4); drift = max |window mean - source mean| / source temporal sigma; "

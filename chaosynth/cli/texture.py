@@ -37,14 +37,16 @@ def default_output(inp: Path) -> Path:
 @click.option("--gray", is_flag=True, help="Convert colour input to grey.")
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, help="Output frame rate (default: the input's).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
+@click.option("--input-frames", type=click.IntRange(min=1), default=None,
+              help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")
 @click.option("--continuation-only", is_flag=True, help="Write only the new frames.")
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
 @model_options(**TEXTURE_MODEL)
 @quiet_option
 @force_option
 @json_option
-def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, start, continuation_only, crf,
-            quiet, force, as_json, **kw):
+def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, start, input_frames, continuation_only,
+            crf, quiet, force, as_json, **kw):
     """Extend the dynamic texture INPUT to FRAMES frames.
 
     The output starts with the input clip unchanged and continues it from its
@@ -64,7 +66,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     if overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize="none")
-    clip = read_video(inp, gray=gray)
+    clip = read_video(inp, gray=gray, max_frames=input_frames)
     t = clip.n_frames
     if t < 2:
         raise InputError(f"{inp.name}: has {t} frame(s); a clip needs at least {MIN_FRAMES} frames to model its motion")
