@@ -124,12 +124,14 @@ class _Stages:
               help="Frame rate (default: the video's; 120 for AMC).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="Worker processes for the kernel model's patches (default: all cores).")
+@click.option("--scheduler", default=None,
+              help="dask.distributed scheduler address for the kernel model's patches, or 'local' for a LocalCluster.")
 @quiet_option
 @force_option
 @json_option
 @click.pass_context
 def command(ctx, input, methods, train_fraction, length, report, gray, crop, downscale, max_frames, asf, fps, jobs,
-            quiet, force, as_json):
+            scheduler, quiet, force, as_json):
     """Compare forecasting methods on INPUT: one row per method.
 
     INPUT is a video, an AMC motion (its ASF beside it) or a series (CSV, NPY,
@@ -175,7 +177,7 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     try:
         if kind == "video":
             ev, described = _video(ctx, inp, names, train_fraction, length, gray, crop_box, downscale, max_frames,
-                                   fps, jobs, stages, keep, quiet)
+                                   fps, jobs, stages, keep, quiet, scheduler)
         elif kind == "mocap":
             ev, described = _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages, keep, quiet)
         else:
@@ -206,7 +208,8 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
          + (f"; report {summary['report']}" if report is not None else ""), quiet)
 
 
-def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_frames, fps, jobs, stages, keep, quiet):
+def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_frames, fps, jobs, stages, keep, quiet,
+           scheduler=None):
     from chaosynth import evaluate as E
     from chaosynth.io.video import read_video
     from chaosynth.parallel import make_executor
@@ -220,7 +223,7 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
     t, h, w, c = frames.shape
     info(f"{inp.name}: {clip.n_frames} frames {clip.width}x{clip.height}x{clip.channels}"
          + (f"; evaluated as {t} frames {w}x{h}x{c} ({'; '.join(notes)})" if notes else ""), quiet)
-    executor, close = make_executor(jobs) if "kernel" in names else (None, lambda: None)
+    executor, close = make_executor(jobs, scheduler) if "kernel" in names else (None, lambda: None)
     try:
         ev = E.evaluate_video(frames, params, train_fraction=train_fraction, length=length, patch=d["patch"],
                               overlap=d["overlap"], executor=executor, on_progress=stages, keep_outputs=keep)

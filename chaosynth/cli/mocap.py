@@ -93,13 +93,15 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
               show_default=True,
               help="Channel scaling before embedding; global keeps degrees, so the big limbs lead the neighbour "
                    "search.")
+@click.option("--scheduler", default=None,
+              help="Run the synthesis as one task on a dask.distributed scheduler (address or 'local').")
 @click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on 2/3, predict the rest) to the summary.")
 @model_options(**MOCAP_MODEL)
 @quiet_option
 @force_option
 @json_option
 def command(input, asf, output, frames, start, fps, bvh, render, render_fps, size, positions, reference_joint,
-            limits, standardize, held_out, quiet, force, as_json, **kw):
+            limits, standardize, scheduler, held_out, quiet, force, as_json, **kw):
     """Extend the motion INPUT.amc to FRAMES frames.
 
     The output starts with the input frames 0..START and continues them.  All
@@ -126,7 +128,7 @@ def command(input, asf, output, frames, start, fps, bvh, render, render_fps, siz
     if reference_joint is not None:
         raise InputError("--reference-joint applies to --positions input only")
     return _amc(Path(input), asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out,
-                params, quiet, force, as_json, t0)
+                params, quiet, force, as_json, t0, scheduler)
 
 
 def _parse_size(size: str) -> tuple[int, int]:
@@ -136,8 +138,21 @@ def _parse_size(size: str) -> tuple[int, int]:
     return int(m.group(1)), int(m.group(2))
 
 
+def _remote(scheduler, fn, /, *args, **kwargs):
+    """``fn(*args, **kwargs)``, on a dask scheduler as one task when ``scheduler`` is given."""
+    if scheduler is None:
+        return fn(*args, **kwargs)
+    from chaosynth.parallel import make_executor
+
+    executor, close = make_executor(1, scheduler)
+    try:
+        return executor.submit(fn, *args, **kwargs).result()
+    finally:
+        close()
+
+
 def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out, params, quiet, force,
-         as_json, t0):
+         as_json, t0, scheduler=None):
     import numpy as np
 
     from chaosynth.io.atomic import check_output
@@ -184,9 +199,9 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
     info(f"{inp.name}: {t} frames, {skeleton.n_channels} channels ({skel_path.name}); "
          f"synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
     t_read = time.perf_counter()
-    values, stats = synthesize_motion(motion, frames, params=params, start=s, limits=limits,
-                                      model_options=MOCAP_MODEL_OPTIONS,
-                                      on_stage=lambda label: info(f"  {label}...", quiet))  # fmt: skip
+    values, stats = _remote(scheduler, synthesize_motion, motion, frames, params=params, start=s, limits=limits,
+                            model_options=MOCAP_MODEL_OPTIONS,
+                            on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
     t_synth = time.perf_counter()
     result = motion.with_values(values)
     result.frame_numbers = np.arange(1, len(values) + 1)
