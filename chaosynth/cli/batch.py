@@ -16,6 +16,7 @@ from pathlib import Path
 import click
 
 from chaosynth.cli.options import (
+    texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
 from chaosynth.cli.texture import MIN_FRAMES, TEXTURE_MODEL
@@ -109,12 +110,7 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
 @click.option("--pattern", default="*.avi", show_default=True, help="Which entries of FOLDER to process (glob).")
 @click.option("--ext", type=click.Choice(WRITABLE), default=None,
               help="Output format (default: the input's extension, .avi when that cannot be written).")
-@click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels).")
-@click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
-              help="Overlap of neighbouring patches, feathered (0 = the paper's tiling).")
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
-@click.option("--scheduler", default=None, help="dask.distributed scheduler address, or 'local' for a LocalCluster.")
-@click.option("--gray", is_flag=True, help="Convert colour input to grey.")
+@texture_grid_options
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
 @model_options(**TEXTURE_MODEL)
 @quiet_option

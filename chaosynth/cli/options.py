@@ -32,6 +32,23 @@ MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaus
                       consistent=True)
 
 
+def texture_grid_options(f):
+    """Patch grid, workers and colour options shared by ``texture`` and ``batch``."""
+    opts = [
+        click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels)."),
+        click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
+                     help="Overlap of neighbouring patches, feathered (0 = the paper's tiling)."),
+        click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
+                     help="Worker processes (default: all cores)."),
+        click.option("--scheduler", default=None,
+                     help="dask.distributed scheduler address, or 'local' for a LocalCluster."),
+        click.option("--gray", is_flag=True, help="Convert colour input to grey."),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
 def model_options(f=None, **defaults):
     """Options of the forecasting model, shared by series, texture, mocap and evaluate.
 

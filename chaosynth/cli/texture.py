@@ -8,6 +8,7 @@ from pathlib import Path
 import click
 
 from chaosynth.cli.options import (
+    texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
 from chaosynth.errors import InputError
@@ -29,12 +30,7 @@ def default_output(inp: Path) -> Path:
               help="Output video (.avi/.mkv lossless FFV1, .mp4 H.264, .gif) or a folder of PNGs. "
                    "Default: <stem>.synth.<ext> next to INPUT.")
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True, help="Total length of the output in frames.")
-@click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels).")
-@click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
-              help="Overlap of neighbouring patches, feathered (0 = the paper's tiling).")
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, help="Worker processes (default: all cores).")
-@click.option("--scheduler", default=None, help="dask.distributed scheduler address, or 'local' for a LocalCluster.")
-@click.option("--gray", is_flag=True, help="Convert colour input to grey.")
+@texture_grid_options
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, help="Output frame rate (default: the input's).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
 @click.option("--input-frames", type=click.IntRange(min=1), default=None,
