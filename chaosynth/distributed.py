@@ -88,7 +88,12 @@ class DaskExecutor(cf.Executor):
             return 1
 
     def submit(self, fn, /, *args, **kwargs):
-        return self._inner.submit(fn, *args, **kwargs)
+        import dask
+
+        # A task is one patch or one chunk of pixel series: several MB for long
+        # clips, which is by design, so dask's "large graph" warning is noise.
+        with dask.config.set({"distributed.admin.large-graph-warning-threshold": "256MB"}):
+            return self._inner.submit(fn, *args, **kwargs)
 
     def map(self, fn, *iterables, timeout=None, chunksize=1):
         return self._inner.map(fn, *iterables, timeout=timeout)
