@@ -7,7 +7,10 @@ one thread in every worker by a worker plugin (threadpoolctl).
 workers need chaosynth installed (they import :func:`synthesize_patch`), and
 ``jobs`` is ignored: the cluster decides how many workers there are.  (Workers
 started by ``dask worker`` run under a nanny that already sets
-``OMP_NUM_THREADS=1`` and friends.)
+``OMP_NUM_THREADS=1`` and friends; it also sets ``MALLOC_TRIM_THRESHOLD_=65536``,
+which makes the per-patch work about 1.5x slower, see
+:data:`LOCAL_CLUSTER_CONFIG`: start such workers with that variable unset in
+the nanny's ``distributed.nanny.pre-spawn-environ``.)
 
 Either way the caller gets a ``concurrent.futures.Executor``.  Tasks are
 submitted with ``retries`` (a patch whose function raised is tried again),
@@ -23,6 +26,13 @@ import concurrent.futures as cf
 import logging
 
 from chaosynth.errors import ChaosynthError, ParameterError
+
+#: dask settings of the workers a ``LocalCluster`` starts.  The nanny's default
+#: ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold at 128 KiB, so
+#: every numpy temporary of a patch (the kNN distance rows, the embedding) is a
+#: fresh mmap and page-faulted in: measured on a 320x240x100 clip, the workers
+#: spent 23 s in the kernel against 2.5 s without it (39 s vs 26 s wall).
+LOCAL_CLUSTER_CONFIG = {"distributed.nanny.pre-spawn-environ.MALLOC_TRIM_THRESHOLD_": None}
 
 #: How often a patch whose task raised is resubmitted (dask ``retries=``).
 DEFAULT_RETRIES = 2
@@ -142,8 +152,11 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
         if n < 1:
             raise ParameterError(f"jobs: must be >= 1, got {n}")
         try:
-            cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                   silence_logs=logging.CRITICAL)
+            import dask
+
+            with dask.config.set(LOCAL_CLUSTER_CONFIG):
+                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
+                                       silence_logs=logging.CRITICAL)
             client = Client(cluster)
         except Exception as exc:
             if cluster is not None:

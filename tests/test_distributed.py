@@ -52,7 +52,9 @@ def cluster():
     import dask
     from distributed import LocalCluster
 
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    from chaosynth.distributed import LOCAL_CLUSTER_CONFIG
+
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1, **LOCAL_CLUSTER_CONFIG}):
         cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
                           silence_logs=50)
     yield cl
@@ -108,6 +110,9 @@ def test_scheduler_local_pins_blas_on_two_workers():
         info = ex.client.run(_blas_threads)
         assert len(info) == 2
         assert all(v and max(v) == 1 for v in info.values())
+        # dask's MALLOC_TRIM_THRESHOLD_ made every numpy temporary an mmap (1.5x slower patches)
+        if "MALLOC_TRIM_THRESHOLD_" not in os.environ:  # (unless this environment sets it itself)
+            assert set(ex.client.run(os.environ.get, "MALLOC_TRIM_THRESHOLD_").values()) == {None}
         assert ex.max_workers == 2
     finally:
         close()
