@@ -320,6 +320,26 @@ class DimChoice:
     rules: np.ndarray
 
 
+def _choose(curve, accept, best, names, constant) -> DimChoice:
+    """First accepted d per series, else the best d by ``best``; too-short / constant rules."""
+    n = curve.shape[0]
+    dims = np.ones(n, dtype=np.int64)
+    rules = np.full(n, names[0], dtype=object)
+    hit = accept.any(axis=1)
+    dims[hit] = accept[hit].argmax(axis=1) + 1
+    miss = ~hit
+    finite = np.isfinite(curve).any(axis=1)
+    sel = miss & finite
+    if sel.any():
+        dims[sel] = best(curve[sel], axis=1) + 1
+        rules[sel] = names[1]
+    rules[miss & ~finite] = "too-short"
+    if constant is not None:
+        dims[np.asarray(constant)] = 1
+        rules[np.asarray(constant)] = "constant"
+    return DimChoice(dims=dims, rules=rules.astype(str))
+
+
 def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant=None) -> DimChoice:
     """First d whose false fraction is below ``threshold`` (``fnn-threshold``).
 
@@ -327,23 +347,7 @@ def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant=None) -
     series with no computable d gets 1 (``too-short``); constant series 1.
     """
     fnn = np.atleast_2d(fnn)
-    n = fnn.shape[0]
-    dims = np.ones(n, dtype=np.int64)
-    rules = np.full(n, "fnn-threshold", dtype=object)
-    below = fnn < threshold
-    hit = below.any(axis=1)
-    dims[hit] = below[hit].argmax(axis=1) + 1
-    miss = ~hit
-    finite = np.isfinite(fnn).any(axis=1)
-    sel = miss & finite
-    if sel.any():
-        dims[sel] = np.nanargmin(fnn[sel], axis=1) + 1
-        rules[sel] = "fnn-minimum"
-    rules[miss & ~finite] = "too-short"
-    if constant is not None:
-        dims[np.asarray(constant)] = 1
-        rules[np.asarray(constant)] = "constant"
-    return DimChoice(dims=dims, rules=rules.astype(str))
+    return _choose(fnn, fnn < threshold, np.nanargmin, ("fnn-threshold", "fnn-minimum"), constant)
 
 
 def choose_dim_cao(e1: np.ndarray, *, threshold: float = 0.1, constant=None) -> DimChoice:
@@ -352,20 +356,4 @@ def choose_dim_cao(e1: np.ndarray, *, threshold: float = 0.1, constant=None) -> 
     Otherwise the d of the largest E1 (``cao-maximum``); constant series 1.
     """
     e1 = np.atleast_2d(e1)
-    n = e1.shape[0]
-    dims = np.ones(n, dtype=np.int64)
-    rules = np.full(n, "cao-saturation", dtype=object)
-    sat = e1 >= 1.0 - threshold
-    hit = sat.any(axis=1)
-    dims[hit] = sat[hit].argmax(axis=1) + 1
-    miss = ~hit
-    finite = np.isfinite(e1).any(axis=1)
-    sel = miss & finite
-    if sel.any():
-        dims[sel] = np.nanargmax(e1[sel], axis=1) + 1
-        rules[sel] = "cao-maximum"
-    rules[miss & ~finite] = "too-short"
-    if constant is not None:
-        dims[np.asarray(constant)] = 1
-        rules[np.asarray(constant)] = "constant"
-    return DimChoice(dims=dims, rules=rules.astype(str))
+    return _choose(e1, e1 >= 1.0 - threshold, np.nanargmax, ("cao-saturation", "cao-maximum"), constant)
