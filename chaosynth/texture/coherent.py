@@ -1,0 +1,312 @@
+"""Coherent texture synthesis: the chaotic model chooses source moments, patches show them.
+
+The per-patch kernel forecast (:mod:`chaosynth.texture.pipeline`, the paper)
+averages the successors of a patch's nearest neighbours on its attractor.  On
+fast textures adjacent patches follow different neighbours, so the output
+becomes a checkerboard of unrelated blocks, and the average of several
+moments is grainy and off-palette (BENCHMARKS.md, "Texture appearance").
+Here the same ingredients choose *which source moment* each patch shows:
+
+1. **state** — each patch's block-averaged pixels at every source moment
+   (:func:`chaosynth.texture.moments.patch_distance_tables`), delay-embedded
+   with the clip's own lag and dimension (mutual information and false
+   nearest neighbours on its leading principal components);
+2. **neighbours** — for every output frame and patch, the ``neighbours``
+   source moments whose delay vectors are nearest to the patch's own history
+   (what it has shown so far): the Nadaraya-Watson neighbour set;
+3. **choice** — among their successors, the patch's own next moment and the
+   moments its left and upper neighbours just took, the one of least
+   ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
+   + w_share * [too many patches already show it]``: the transition term is
+   the delay-space distance of the candidate's predecessor to the history
+   (zero when the patch continues its track), the mismatch is the squared
+   difference with what is already placed in the overlap;
+4. **render** — the chosen moment's pixels, joined to the placed ones along a
+   minimum-error cut and corrected by the low frequencies of a feathered
+   composite (:mod:`chaosynth.texture.seams`).  The grid is shifted by a
+   low-discrepancy offset every frame so that no cut stays on one line.
+
+Every output pixel is a source pixel except near cuts, so the grain, palette
+and structure are the source's; the share term keeps the output from
+collapsing into a replay of whole frames.  Serial and deterministic: the same
+input and settings give the same bytes.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass, replace
+from typing import Callable
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+from chaosynth.texture.moments import auto_patch, clip_lag_dim, patch_distance_tables
+from chaosynth.texture.patches import PatchGrid
+from chaosynth.texture.seams import cut_mask, feather_weights
+
+__all__ = ["CoherentParams", "synthesize_coherent"]
+
+_GOLDEN = (0.6180339887498949, 0.7548776662466927)  # low-discrepancy grid offsets (R2 sequence)
+
+
+@dataclass(frozen=True)
+class CoherentParams:
+    """Settings of the coherent renderer; the defaults are the measured ones (BENCHMARKS.md).
+
+    Attributes
+    ----------
+    patch, overlap : int or None
+        Patch size and overlap in pixels; ``None``: from the content
+        (:func:`chaosynth.texture.moments.auto_patch`).
+    factor : int
+        Block size of the patch states.
+    neighbours : int
+        Nearest source moments proposed per patch and frame.
+    w_pred, w_seam, w_switch, w_share : float
+        Weights of the transition, overlap-mismatch, leaving-the-track and
+        over-shared-moment costs (each term is divided by its typical size).
+    share_cap : float
+        Fraction of the patches that may show (nearly) the same moment before
+        ``w_share`` applies.
+    margin : int
+        A new track starts at least this many frames before the clip's end.
+    lag, dim : int or None
+        Delay embedding of the patch histories; ``None``: estimated.
+    soften : float
+        Softening of the cuts: Gaussian sigma as a fraction of the overlap
+        (at least one pixel; 0 = hard cuts).
+    lowpass : float
+        Sigma of the brightness correction, as a fraction of the overlap.
+    jitter : bool
+        Shift the grid every frame.
+    """
+
+    patch: int | None = None
+    overlap: int | None = None
+    factor: int = 4
+    neighbours: int = 8
+    w_pred: float = 1.0
+    w_seam: float = 3.0
+    w_switch: float = 0.3
+    w_share: float = 10.0
+    share_cap: float = 0.35
+    margin: int = 4
+    lag: int | None = None
+    dim: int | None = None
+    soften: float = 0.15
+    lowpass: float = 0.5
+    jitter: bool = True
+
+    def __post_init__(self) -> None:
+        for name in ("patch", "lag", "dim"):
+            v = getattr(self, name)
+            if v is not None and (not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1):
+                raise ParameterError(f"{name}: expected an integer >= 1 or None, got {v!r}")
+        if self.overlap is not None and (not isinstance(self.overlap, (int, np.integer)) or self.overlap < 0):
+            raise ParameterError(f"overlap: expected an integer >= 0 or None, got {self.overlap!r}")
+        if self.patch is not None and self.overlap is not None and self.overlap >= self.patch:
+            raise ParameterError(f"overlap: must be smaller than patch {self.patch}, got {self.overlap}")
+        for name in ("factor", "neighbours"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
+                raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "soften", "lowpass"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
+                raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
+        if not 0 <= self.share_cap < 1:
+            raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
+        if not isinstance(self.margin, (int, np.integer)) or self.margin < 0:
+            raise ParameterError(f"margin: expected an integer >= 0, got {self.margin!r}")
+
+
+def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
+    by_pos = {(y0, x0): i for i, (y0, _, x0, _) in enumerate(base)}
+    ys, xs = grid.ys, grid.xs
+    left = np.full(len(base), -1)
+    top = np.full(len(base), -1)
+    for i, (y0, _, x0, _) in enumerate(base):
+        a, b = ys.index(y0), xs.index(x0)
+        if b > 0:
+            left[i] = by_pos[(y0, xs[b - 1])]
+        if a > 0:
+            top[i] = by_pos[(ys[a - 1], x0)]
+    return left, top
+
+
+def synthesize_coherent(
+    frames: np.ndarray,
+    n_new: int,
+    *,
+    params: CoherentParams | None = None,
+    start: int | None = None,
+    on_progress: Callable[[int, int], None] | None = None,
+) -> tuple[np.ndarray, dict]:
+    """Continue a dynamic texture by ``n_new`` frames, each patch showing a source moment.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)] uint8
+        The source clip, T >= 4.
+    n_new : int
+        Frames to synthesize after ``start``.
+    params : CoherentParams, optional
+    start : int, optional
+        Frame the continuation follows (default the last).
+    on_progress : callable, optional
+        ``on_progress(done, total)`` after every synthesized frame.
+
+    Returns
+    -------
+    new : np.ndarray [shape=(n_new, H, W, C)] uint8
+    stats : dict
+        Patch size, lag and dimension used, how often patches left their
+        track, the median number of source moments per frame, timings.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.texture.coherent import synthesize_coherent
+    >>> t = np.arange(40)[:, None, None, None]
+    >>> x = np.arange(32)[None, None, :, None]
+    >>> clip = (127 + 100 * np.sin(2 * np.pi * (x - 2 * t) / 16)).astype(np.uint8).repeat(32, axis=1)
+    >>> new, stats = synthesize_coherent(clip, 10)
+    >>> new.shape
+    (10, 32, 32, 1)
+    """
+    if not isinstance(frames, np.ndarray) or frames.ndim != 4 or frames.dtype != np.uint8:
+        raise ParameterError(f"frames: expected a uint8 array (T, H, W, C), got "
+                             f"{getattr(frames, 'dtype', type(frames).__name__)} {getattr(frames, 'shape', '')}")
+    T, H, W, C = frames.shape
+    if T < 4:
+        raise ParameterError(f"frames: needs at least 4 frames, got shape {frames.shape}")
+    if n_new < 0:
+        raise ParameterError(f"n_new: must be >= 0, got {n_new}")
+    start = T - 1 if start is None else int(start)
+    if not 0 <= start < T:
+        raise ParameterError(f"start: frame {start} is outside the clip of {T} frames")
+    p = params or CoherentParams()
+    t0 = time.perf_counter()
+    if p.patch is None:
+        size, ov = auto_patch(frames)
+        p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
+    elif p.overlap is None:
+        p = replace(p, overlap=max(1, int(round(0.375 * p.patch))) if p.patch > 2 else 0)
+    patch, overlap = int(p.patch), int(p.overlap)
+    stride = patch - overlap
+    pad = stride if (p.jitter and stride > 1) else 0
+    grid = PatchGrid(H + pad, W + pad, patch=patch, overlap=overlap)
+    base = grid.boxes()
+
+    def boxes_at(oy: int, ox: int) -> list[tuple[int, int, int, int]]:
+        return [(max(0, y0 - oy), min(H, y1 - oy), max(0, x0 - ox), min(W, x1 - ox)) for (y0, y1, x0, x1) in base]
+
+    home = boxes_at(pad // 2, pad // 2)
+    n_p = len(base)
+    D = patch_distance_tables(frames, [b if b[1] > b[0] and b[3] > b[2] else (0, 1, 0, 1) for b in home], p.factor)
+    lag, dim = clip_lag_dim(frames) if (p.lag is None or p.dim is None) else (p.lag, p.dim)
+    lag, dim = int(p.lag or lag), int(p.dim or dim)
+    margin = int(p.margin)
+    # the delay vector must fit, with a successor that has room to run
+    while dim > 1 and (dim - 1) * lag > T - 3:
+        dim -= 1
+    span = (dim - 1) * lag
+    margin = min(margin, max(0, T - 3 - span))
+    lo, hi = span, T - 2 - margin  # neighbour moments n: their successor n + 1 <= T - 1 - margin
+    hi = max(lo, hi)
+    full = np.arange(lo, T)  # moments whose delay vector exists
+    n_sel = hi - lo + 1
+    t_prep = time.perf_counter() - t0
+
+    src = frames.astype(np.float32)
+    steps = np.array([float(np.mean(np.diagonal(D[i], 1))) * dim for i in range(n_p)])
+    steps = np.maximum(steps, 1e-6 + 1e-3 * max(float(steps.max()), 1e-6))
+    pix_step = max(float(np.median(((src[1:] - src[:-1]) ** 2).mean(axis=(1, 2, 3)))), 1e-6)
+    left_of, top_of = _neighbour_index(base, grid)
+    labels = np.zeros((n_p, start + 1 + n_new), np.int64)
+    labels[:, : start + 1] = np.arange(start + 1)
+    out = np.empty((n_new, H, W, C), np.uint8)
+    ramps: dict[tuple[int, int], np.ndarray] = {}
+    kk = min(p.neighbours, n_sel)
+    switches = 0
+    moments = np.zeros(n_new, np.int64)
+    sigma = max(1.0, p.lowpass * overlap)
+    soft_sigma = max(1.0, p.soften * overlap) if p.soften > 0 else 0.0
+    import cv2
+
+    for k in range(n_new):
+        now = start + k  # the last placed frame in the label history
+        if pad:
+            fy, fx = (k * _GOLDEN[0]) % 1.0, (k * _GOLDEN[1] + 0.5) % 1.0
+            boxes = boxes_at(int(fy * pad), int(fx * pad))
+        else:
+            boxes = home
+        canvas = np.zeros((H, W, C), np.float32)
+        soft = np.zeros((H, W, C), np.float32)
+        soft_w = np.zeros((H, W, 1), np.float32)
+        placed = np.zeros((H, W), bool)
+        for i, (y0, y1, x0, x1) in enumerate(boxes):
+            hist = labels[i]
+            prev = int(hist[now])
+            if y1 <= y0 or x1 <= x0:  # shifted off the frame: keep its track going
+                labels[i, now + 1] = prev + 1 if prev + 1 <= T - 1 else prev
+                continue
+            Di = D[i]
+            dq = np.zeros(full.size, np.float64)
+            for j in range(dim):
+                dq += Di[hist[max(0, now - j * lag)], full - j * lag]
+            sel = dq[:n_sel]
+            nb = np.argpartition(sel, kk - 1)[:kk] if kk < n_sel else np.arange(n_sel)
+            cands = set((full[nb] + 1).tolist())
+            if prev + 1 <= T - 1:
+                cands.add(prev + 1)
+            for q in (left_of[i], top_of[i]):
+                if q >= 0:
+                    cands.add(int(labels[q, now + 1]))
+            cand = np.array(sorted(cands), np.int64)
+            before = cand - 1
+            trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
+            cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
+            region = placed[y0:y1, x0:x1]
+            if region.any():
+                old = canvas[y0:y1, x0:x1][region]
+                mis = ((src[cand, y0:y1, x0:x1][:, region] - old[None]) ** 2).mean(axis=(1, 2))
+                cost += p.w_seam * mis / pix_step
+            if p.w_share > 0 and i > 0:
+                near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1).sum(axis=1)
+                cost += p.w_share * np.maximum(0.0, (near + 1) / n_p - p.share_cap) / (1 - p.share_cap)
+            c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment
+            labels[i, now + 1] = c
+            switches += c != prev + 1
+            piece = src[c, y0:y1, x0:x1]
+            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma)[..., None]
+            canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
+            placed[y0:y1, x0:x1] = True
+            key = (y1 - y0, x1 - x0)
+            if key not in ramps:
+                ramps[key] = feather_weights(key[0], key[1], overlap)
+            soft[y0:y1, x0:x1] += ramps[key] * piece
+            soft_w[y0:y1, x0:x1] += ramps[key]
+        if p.lowpass > 0 and overlap > 0:
+            diff = soft / np.maximum(soft_w, 1e-6) - canvas
+            canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
+        out[k] = np.clip(np.rint(canvas), 0, 255).astype(np.uint8)
+        moments[k] = np.unique(labels[:, now + 1]).size
+        if on_progress:
+            on_progress(k + 1, n_new)
+    settings = asdict(p)
+    settings.update(lag=lag, dim=dim)
+    return out, {
+        "method": "coherent",
+        "patch": patch,
+        "overlap": overlap,
+        "patches": n_p,
+        "lag": lag,
+        "dim": dim,
+        "switch_rate": round(switches / max(1, n_p * n_new), 4),
+        "moments_per_frame": float(np.median(moments)) if n_new else 0.0,
+        "settings": settings,
+        "prepare_seconds": round(t_prep, 3),
+        "seconds": round(time.perf_counter() - t0, 3),
+    }

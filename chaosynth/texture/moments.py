@@ -1,0 +1,157 @@
+"""The source clip as a set of moments: per-patch distances, the clip's lag/dimension, patch size.
+
+The coherent renderer (:mod:`chaosynth.texture.coherent`) never averages
+pixels of different moments: each output patch shows one source moment.  What
+it needs from the source is computed here once:
+
+* :func:`patch_distance_tables` — for every patch, the mean squared distance
+  between every two source moments, on frames block-averaged by ``factor``
+  (the patch's state; a 4x average keeps the shape of a flame tongue and drops
+  the grain that no two moments share);
+* :func:`clip_lag_dim` — the delay and dimension of the clip's leading
+  whole-frame principal components (mutual information and false nearest
+  neighbours, :func:`chaosynth.embedding.estimate.estimate_embedding`), which
+  set how much of a patch's history a transition must match;
+* :func:`correlation_length` / :func:`auto_patch` — the patch size from the
+  content: a patch should hold a few spatial correlation lengths of the
+  motion, so that one moment's patch is a recognisable piece of the texture
+  (measured: 58x31 px on the HD flame crop, 5-7 px on fire5, 6x20 px on the
+  flag crop).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+
+__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables"]
+
+#: Smallest and largest automatic patch size (pixels).
+PATCH_RANGE = (24, 96)
+
+
+def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
+    """Frames averaged over ``factor x factor`` blocks (edges replicated to whole blocks).
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)]
+    factor : int
+
+    Returns
+    -------
+    np.ndarray [shape=(T, ceil(H/factor), ceil(W/factor), C)] float32
+    """
+    if factor < 1:
+        raise ParameterError(f"factor: must be >= 1, got {factor}")
+    t, h, w, c = frames.shape
+    hc, wc = -(-h // factor), -(-w // factor)
+    pad = np.empty((t, hc * factor, wc * factor, c), np.float32)
+    pad[:, :h, :w] = frames
+    pad[:, h:, :w] = pad[:, h - 1 : h, :w]
+    pad[:, :, w:] = pad[:, :, w - 1 : w]
+    return pad.reshape(t, hc, factor, wc, factor, c).mean(axis=(2, 4))
+
+
+def _sq_distances(z: np.ndarray) -> np.ndarray:
+    """Mean squared distances between the rows of ``z`` [shape=(T, m)] -> (T, T) float32."""
+    z = z.astype(np.float64)
+    z = z - z.mean(axis=0)
+    g = z @ z.T
+    n = np.diag(g)
+    d = (n[:, None] + n[None, :] - 2.0 * g) / max(1, z.shape[1])
+    np.maximum(d, 0.0, out=d)
+    np.fill_diagonal(d, 0.0)
+    return d.astype(np.float32)
+
+
+def patch_distance_tables(frames: np.ndarray, boxes, factor: int = 4) -> np.ndarray:
+    """For every patch, the distance between every two source moments.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)]
+    boxes : sequence of (y0, y1, x0, x1)
+    factor : int
+        Block size of the averaged frames the distances are measured on.
+
+    Returns
+    -------
+    np.ndarray [shape=(len(boxes), T, T)] float32
+        Mean squared difference of the patch's block means between moments
+        s and s' (symmetric, zero diagonal).
+    """
+    cv = block_mean(frames, factor)
+    t = frames.shape[0]
+    out = np.empty((len(boxes), t, t), np.float32)
+    for i, (y0, y1, x0, x1) in enumerate(boxes):
+        blk = cv[:, y0 // factor : max(y0 // factor + 1, -(-y1 // factor)),
+                 x0 // factor : max(x0 // factor + 1, -(-x1 // factor))]
+        out[i] = _sq_distances(blk.reshape(t, -1))
+    return out
+
+
+def clip_lag_dim(frames: np.ndarray, *, components: int = 5, max_dim: int = 6) -> tuple[int, int]:
+    """Delay and dimension of the clip's leading whole-frame principal components.
+
+    The medians over the ``components`` leading components of the lag chosen
+    by mutual information and the dimension chosen by false nearest
+    neighbours.  A clip that does not move gives ``(1, 1)``.
+    """
+    from chaosynth.embedding.estimate import estimate_embedding
+
+    cv = block_mean(frames, 4)
+    x = cv.reshape(cv.shape[0], -1).astype(np.float64)
+    x -= x.mean(axis=0)
+    u, s, _ = np.linalg.svd(x, full_matrices=False)
+    if s.size == 0 or s[0] <= 1e-9:
+        return 1, 1
+    k = int(min(components, (s > 1e-6 * s[0]).sum()))
+    est = estimate_embedding(u[:, :k] * s[:k], max_dim=max_dim)
+    moving = ~est.constant
+    if not moving.any():
+        return 1, 1
+    return int(np.median(est.lags[moving])), int(max(1, np.median(est.dims[moving])))
+
+
+def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[int, int]:
+    """Spatial correlation length of the motion, in pixels, down the rows and across the columns.
+
+    The smallest shift at which the autocorrelation of the frames' temporal
+    fluctuation (each pixel less its mean over time, in luma) falls below
+    ``threshold``; half the frame size when it never does.
+    """
+    v = frames.astype(np.float32)
+    v = v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
+    step = max(1, v.shape[0] // 50)  # 50 frames are plenty for a correlation
+    v = v[::step]
+    v = v - v.mean(axis=0)
+    v = v - v.mean(axis=(1, 2), keepdims=True)  # flicker of the whole frame is no spatial scale
+    var = float((v * v).mean())
+    out = []
+    for axis in (1, 2):
+        n = v.shape[axis]
+        length = max(1, n // 2)
+        if var > 0:
+            for lag in range(1, n // 2):
+                a = np.take(v, np.arange(n - lag), axis=axis)
+                b = np.take(v, np.arange(lag, n), axis=axis)
+                if float((a * b).mean()) / var < threshold:
+                    length = lag
+                    break
+        out.append(length)
+    return out[0], out[1]
+
+
+def auto_patch(frames: np.ndarray) -> tuple[int, int]:
+    """Patch size and overlap from the content.
+
+    ``patch = 1.5 x`` the geometric mean of the two correlation lengths,
+    within :data:`PATCH_RANGE` and the frame; ``overlap = 3/8`` of it.
+    """
+    ly, lx = correlation_length(frames)
+    size = int(round(1.5 * np.sqrt(ly * lx)))
+    size = int(np.clip(size, *PATCH_RANGE))
+    size = max(2, min(size, max(frames.shape[1], frames.shape[2])))
+    return size, max(1, int(round(0.375 * size)))

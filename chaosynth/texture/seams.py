@@ -1,0 +1,97 @@
+"""Joining patches of different source moments: minimum-error cuts and a two-band blend.
+
+Two patches showing different moments never agree exactly where they overlap.
+Feathering the whole overlap double-exposes the two moments (the grain and
+blur of the old renderer); a hard cut shows a line.  As in image quilting
+(Efros & Freeman 2001) and graph-cut textures (Kwatra et al. 2003), the new
+patch is joined along the path of least squared difference through the
+overlap (:func:`min_cut`, dynamic programming), softened by a pixel
+(:func:`cut_mask`).  What remains is a difference in brightness across the
+cut; the renderer removes it with the low frequencies of a fully feathered
+composite (:func:`feather_weights`): out = cut + lowpass(feathered - cut).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["cut_mask", "feather_weights", "min_cut"]
+
+
+def min_cut(err: np.ndarray) -> np.ndarray:
+    """Top-to-bottom path of least total ``err`` moving at most one column per row.
+
+    Parameters
+    ----------
+    err : np.ndarray [shape=(h, w)]
+
+    Returns
+    -------
+    np.ndarray [shape=(h,)] int
+        The path's column in every row (ties go to the leftmost column).
+    """
+    h, w = err.shape
+    cost = np.array(err, dtype=np.float64)
+    back = np.zeros((h, w), np.int8)
+    inf = np.full(1, np.inf)
+    cols = np.arange(w)
+    for y in range(1, h):
+        prev = cost[y - 1]
+        stack = np.stack([np.concatenate((inf, prev[:-1])), prev, np.concatenate((prev[1:], inf))])
+        arg = np.argmin(stack, axis=0)
+        cost[y] += stack[arg, cols]
+        back[y] = arg - 1
+    cut = np.empty(h, np.int64)
+    cut[-1] = int(np.argmin(cost[-1]))
+    for y in range(h - 1, 0, -1):
+        cut[y - 1] = cut[y] + back[y, cut[y]]
+    return cut
+
+
+def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: float = 1.0) -> np.ndarray:
+    """Weight of ``new`` per pixel when it is laid over ``old``.
+
+    Parameters
+    ----------
+    new, old : np.ndarray [shape=(h, w, C)] float
+        The incoming patch and what the canvas holds under it.
+    placed : np.ndarray [shape=(h, w)] bool
+        Pixels already placed (the left band, the top band, or both).
+    soften : float
+        Gaussian sigma (pixels) of the softened cut; 0 for a hard cut.
+
+    Returns
+    -------
+    np.ndarray [shape=(h, w)] float32
+        1 where nothing is placed; across each band, 0 on the placed side of
+        the minimum-error path and 1 beyond it.
+    """
+    h, w = placed.shape
+    alpha = np.ones((h, w), np.float32)
+    if not placed.any():
+        return alpha
+    err = ((new - old) ** 2).sum(axis=-1)
+    left = int(placed[-1].sum()) if placed[-1, 0] else 0  # the bottom row is in no top band
+    top = int(placed[:, -1].sum()) if placed[0, -1] else 0  # the right column is in no left band
+    if left > 0:
+        cut = min_cut(err[:, :left])
+        alpha *= (np.arange(w)[None, :] > cut[:, None]).astype(np.float32)
+    if top > 0:
+        cut = min_cut(err[:top, :].T)
+        alpha *= (np.arange(h)[:, None] > cut[None, :]).astype(np.float32)
+    if soften > 0:
+        import cv2
+
+        alpha = cv2.GaussianBlur(alpha, (0, 0), soften, borderType=cv2.BORDER_REPLICATE)
+    alpha[~placed] = 1.0
+    return alpha
+
+
+def feather_weights(h: int, w: int, overlap: int) -> np.ndarray:
+    """Separable linear ramps over ``overlap`` pixels at each side [shape=(h, w, 1)] float32."""
+
+    def ramp(n: int) -> np.ndarray:
+        r = np.minimum(np.arange(1, n + 1), np.arange(n, 0, -1)).astype(np.float32)
+        return np.minimum(r / max(1, overlap), 1.0)
+
+    return (ramp(h)[:, None] * ramp(w)[None, :])[..., None]
