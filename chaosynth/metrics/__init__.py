@@ -60,6 +60,7 @@ from chaosynth.metrics.agreement import (
     ssim,
     valid_prediction_time,
 )
+from chaosynth.metrics.appearance import appearance_report, grain, off_palette, seam_score, structure_ratio
 from chaosynth.metrics.copies import _coarse, _frame_mse, _nearest_exact, _sq_distances, near_copies
 from chaosynth.metrics.distributions import (
     _histograms,
@@ -82,21 +83,26 @@ from chaosynth.metrics.variability import (
 )
 
 __all__ = [
+    "appearance_report",
     "frame_jumps",
+    "grain",
     "grid_borders",
     "histogram_distance",
     "horizon_errors",
     "jump_excess",
     "mse",
     "near_copies",
+    "off_palette",
     "per_frame_errors",
     "psnr",
     "saturation_excess",
     "seam_ratio",
     "seam_ratio_change",
+    "seam_score",
     "self_reference",
     "spectrum_distance",
     "ssim",
+    "structure_ratio",
     "temporal_sigma",
     "texture_report",
     "valid_prediction_time",
