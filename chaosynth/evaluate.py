@@ -17,7 +17,9 @@ long synthesis
     source's: windowed temporal std and mean drift, seams, jumps, saturation,
     near-copies, and spectrum/histogram distances as ratios to the distance
     between the source's own halves (1.0 = as close as the source is to itself)
-    -- :func:`chaosynth.metrics.texture_report`; for motion capture
+    -- :func:`chaosynth.metrics.texture_report`; for videos also the
+    appearance of the synthesized frames (grain, seam score, structure,
+    off-palette colour: :func:`chaosynth.metrics.appearance_report`); for motion capture
     :func:`chaosynth.mocap.quality.long_synthesis_report`.
 in-sample (the paper's Tables 1-2)
     Train on the whole input, synthesize from an early training state
@@ -80,6 +82,8 @@ HORIZONS = {
 #: Fewest training frames per kind (the embedding needs a few cycles).
 MIN_TRAIN = {"video": 12, "mocap": 32, "series": 16}
 VALID_THRESHOLD = 0.5
+#: Smallest frame side with appearance figures (SSIM's 7x7 window).
+APPEARANCE_MIN_SIDE = 7
 
 Progress = Callable[[str, int, int], None]
 
@@ -371,7 +375,10 @@ def evaluate_video(
         ``summary["heldout"][m]`` holds ``mse``/``psnr``/``ssim``/``nrmse`` keyed
         by horizon (``"1"``, ``"5"``, ``"10"``, ``"25"``, ``"all"``; None beyond
         the held-out frames) and ``valid_time`` (frames);
-        ``summary["long"][m]`` the :func:`~chaosynth.metrics.texture_report`;
+        ``summary["long"][m]`` the :func:`~chaosynth.metrics.texture_report`
+        and (frames of at least 7x7) the :func:`~chaosynth.metrics.appearance_report`
+        keys (``grain``, ``grain_first``, ``seam_score``, ``structure_ratio``,
+        ``off_palette``, ...);
         ``summary["in_sample"][m]`` ``mse``/``psnr``.
     """
     from chaosynth.texture.patches import PatchGrid
@@ -414,6 +421,8 @@ def evaluate_video(
                                         executor=executor, on_progress=_stage(on_progress, f"long {name}"))
             full = np.concatenate([frames, new], axis=0)
             rep = M.texture_report(frames, full, n_source=t, patch_borders=borders if has_borders else None)
+            if min(h, w) >= APPEARANCE_MIN_SIDE:
+                rep.update(M.appearance_report(frames, new))
             return rep, new
 
         new = _run(summary, "long", name, long)
@@ -727,9 +736,20 @@ def _columns(kind: str):
                                    else 100 * _g(e["long"], "saturation_excess"), "+.1f")),
     ]
     if kind == "video":
+        def worst_first(e):
+            g = _g(e["long"], "grain_first")
+            g = [x for x in g if x is not None] if g else []
+            return _fmt(max(g, key=lambda x: abs(x - 1.0)), ".2f") if g else "-"
+
         cols += [
             (L, "seam±", lambda e: _fmt(_g(e["long"], "seam_ratio_change"), "+.2f")),
             (L, "jumps", lambda e: _fmt(_g(e["long"], "jump_count_above_max"), "d")),
+            (L, "grain", lambda e: _fmt(_g(e["long"], "grain"), ".2f")),
+            (L, "grain1-5", worst_first),
+            (L, "seam×", lambda e: _fmt(_g(e["long"], "seam_score"), ".2f")),
+            (L, "struct", lambda e: _fmt(_g(e["long"], "structure_ratio"), ".2f")),
+            (L, "colour%", lambda e: _fmt(None if _g(e["long"], "off_palette") is None
+                                          else 100 * _g(e["long"], "off_palette"), ".2f")),
         ]
     cols += [
         (L, "copy%", lambda e: _fmt(None if _g(e["long"], "near_copy_fraction") is None
@@ -755,6 +775,12 @@ COLUMN_NOTES = {
         "changes larger than any in the source; copy%: frames that are near-copies of a source frame; "
         "spec×/hist×: spectrum/histogram distance over the source-halves distance (1 = as close as the "
         "source is to itself)",
+        "long appearance: grain = mean spatial gradient of the synthesized frames over the source's (1 = as "
+        "sharp; wanted 0.9-1.1), grain1-5 = the one of the first 5 synthesized frames farthest from 1; seam× = "
+        "worst column or row of the gradient profile over the median one, relative to the source (1 = no line "
+        "stands out; wanted <= 1.2); struct = median SSIM of a synthesized frame to its most similar source "
+        "frame over the same for source frames (|dt| > 2; wanted >= 0.9); colour% = synthesized pixels in "
+        "CIELAB chroma bins the source never uses (wanted <= 0.5)",
         "in-sample MSE: synthesized from an early training frame against the source (the paper's Tables 1-2); "
         "copying the input scores 0",
     ],

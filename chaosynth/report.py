@@ -14,6 +14,10 @@ Contents
 ``heldout_errors.png``, ``heldout_frames.png``, ``long_stats.png``, ...
     Error curves over the forecast horizon, contact sheets, long-run
     statistics (titled axes with units, legends).
+``long_contact_sheet.png``
+    Videos: per method the last source frame, the first 3 synthesized frames
+    and the frames at 1.5x and 3x the input length
+    (:mod:`chaosynth.contact_sheet`).
 ``heldout.mp4`` / ``heldout.gif``, ``long.mp4`` / ``long.gif``
     Each method's output side by side with the source (videos: the frames;
     motion capture: stick figures); a tile's label strip turns orange while it
@@ -212,6 +216,15 @@ def _video_long_plot(folder: Path, ev, summary: dict) -> str | None:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
     return _save(fig, folder / "long_stats.png")
+
+
+def _video_long_sheet(folder: Path, ev) -> str | None:
+    if not ev.long:
+        return None
+    from chaosynth.contact_sheet import write_contact_sheet
+
+    write_contact_sheet(folder / "long_contact_sheet.png", ev.source, ev.long)
+    return "long_contact_sheet.png"
 
 
 def _video_clips(folder: Path, ev) -> dict:
@@ -490,7 +503,10 @@ def write_report(directory, ev, summary: dict, *, title: str) -> Path:
         if ev.kind == "video":
             for caption, fn in (("Held-out error per frame", lambda: _video_heldout_plot(tmp, ev)),
                                 ("Held-out frames at horizons 1, 5, 10, 25 and the last", lambda: _video_contact_sheet(tmp, ev)),
-                                ("Long synthesis statistics", lambda: _video_long_plot(tmp, ev, summary))):  # fmt: skip
+                                ("Long synthesis statistics", lambda: _video_long_plot(tmp, ev, summary)),
+                                ("Long synthesis contact sheet: the last source frame, the first 3 synthesized "
+                                 "frames and the frames at 1.5x and 3x the input length",
+                                 lambda: _video_long_sheet(tmp, ev))):  # fmt: skip
                 name = fn()
                 if name:
                     pictures.append((caption, name))

@@ -70,10 +70,15 @@ def test_video_json_shape(video_json, small_clip):
                     "near_copy_fraction", "spectrum_ratio", "histogram_ratio", "seam_ratio_change"):
             assert key in long
         assert long["n_synth"] == 60 - 40
+        for key in ("grain", "grain_first", "seam_score", "structure_ratio", "off_palette"):
+            assert key in long  # appearance figures, beside the time statistics
+        assert len(long["grain_first"]) == 5 and long["off_palette"] == 0.0  # grey clip
         assert isinstance(out["in_sample"][m]["mse"], float)
     # the loop baseline replays the clip: in-sample copying scores 0, and its long output is all copies
     assert out["in_sample"]["loop"]["mse"] == 0.0
     assert out["long"]["loop"]["near_copy_fraction"] == 1.0
+    assert out["long"]["loop"]["structure_ratio"] >= 1.0  # replayed frames find themselves in the source
+    assert 0.8 < out["long"]["loop"]["grain"] < 1.2
     assert any("copying the input scores 0" in n for n in out["notes"])
     assert out["errors"] == {}
 
@@ -98,7 +103,7 @@ def test_report_folder(small_clip, tmp_path):
     assert out["report"] == str(rep / "report.html")
     names = {p.name for p in rep.iterdir()}
     assert {"report.html", "summary.json", "heldout_errors.png", "heldout_frames.png", "long_stats.png",
-            "heldout.mp4", "heldout.gif", "long.mp4", "long.gif"} <= names
+            "heldout.mp4", "heldout.gif", "long.mp4", "long.gif", "long_contact_sheet.png"} <= names
     for png in rep.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     page = (rep / "report.html").read_text()

@@ -145,7 +145,9 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     long       train on everything, synthesize --length x the input: stability,
                seams, jumps, saturation, near-copies, spectrum and histogram
                distance over the source-halves distance (1.0 = as close as the
-               source is to itself);
+               source is to itself); videos: the appearance of the frames
+               (grain, seam score, structure, off-palette colour), and
+               --report draws a contact sheet;
     in-sample  the paper's Tables 1-2: synthesize from an early training frame
                and compare with the source (copying the input scores 0).
 
