@@ -125,6 +125,19 @@ def test_seam_score_ignores_edges_the_source_has(clip):
     assert M.seam_ratio(syn2, xs=[30], ys=[]) > 1.5  # the grid-line figure would see it
 
 
+def test_seam_floor_tames_nearly_flat_source_lines(rng, clip):
+    src, syn = clip
+    src2, syn2 = src.astype(float), syn.astype(float)
+    src2[:, :, :6] = 128.0  # a flat band: source gradient 0 there
+    syn2[:, :, :6] = 128.0 + rng.normal(0, 0.5, syn2[:, :, :6].shape)  # a little noise in the synthesis
+    assert M.seam_score(src2, syn2)["seam_score"] == math.inf  # x / 0
+    tamed = M.seam_score(src2, syn2, floor=0.1)
+    assert math.isfinite(tamed["seam_score"]) and tamed["seam_score"] < 2.0
+    assert M.seam_score(src, syn, floor=0.1)["seam_score"] <= M.seam_score(src, syn)["seam_score"] + 1e-12
+    with pytest.raises(ParameterError):
+        M.seam_score(src, syn, floor=-1)
+
+
 # --------------------------------------------------------------------------- structure
 
 

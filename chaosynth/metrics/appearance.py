@@ -105,16 +105,17 @@ def grain(source, synth) -> dict:
     return _grain(_gradient_profiles(s), _gradient_profiles(y))
 
 
-def _profile_score(syn: np.ndarray, src: np.ndarray) -> tuple[float, int]:
-    r = np.array([_ratio(float(a), float(b)) for a, b in zip(syn, src)])
+def _profile_score(syn: np.ndarray, src: np.ndarray, floor: float = 0.0) -> tuple[float, int]:
+    e = floor * float(np.median(src))
+    r = np.array([_ratio(float(a) + e, float(b) + e) for a, b in zip(syn, src)])
     med = float(np.median(r))
     worst = int(np.argmax(r))
     return _ratio(float(r[worst]), med), worst + 1
 
 
-def _seams(ps: dict, py: dict) -> dict:
-    sx, cx = _profile_score(py["cols"], ps["cols"])
-    sy, cy = _profile_score(py["rows"], ps["rows"])
+def _seams(ps: dict, py: dict, floor: float = 0.0) -> dict:
+    sx, cx = _profile_score(py["cols"], ps["cols"], floor)
+    sy, cy = _profile_score(py["rows"], ps["rows"], floor)
     return {
         "seam_score": max(sx, sy),
         "seam_score_columns": sx,
@@ -124,7 +125,7 @@ def _seams(ps: dict, py: dict) -> dict:
     }
 
 
-def seam_score(source, synth) -> dict:
+def seam_score(source, synth, *, floor: float = 0.0) -> dict:
     """How much the worst column or row line of the gradient profile stands out.
 
     For each column line c (between pixel columns c-1 and c), ``r(c)`` is the
@@ -139,6 +140,12 @@ def seam_score(source, synth) -> dict:
     source : np.ndarray [shape=(T, H, W[, C])]
     synth : np.ndarray [shape=(T2, H, W[, C])]
         The synthesized continuation; same H, W and C.
+    floor : float
+        0 (default) is the definition above.  A value f > 0 adds f times the
+        median source profile to both terms of every ratio,
+        ``r(c) = (syn(c) + e) / (src(c) + e)``, so lines where the source is
+        nearly flat (a black background, a plain wall) no longer turn noise
+        into a large ratio; 0.1 is a reasonable choice.
 
     Returns
     -------
@@ -149,7 +156,10 @@ def seam_score(source, synth) -> dict:
         pixels x-1 and x) where each maximum is.
     """
     s, y = _pair(source, synth)
-    return _seams(_gradient_profiles(s), _gradient_profiles(y))
+    f = float(floor)
+    if not (math.isfinite(f) and f >= 0):
+        raise ParameterError(f"floor: must be a finite number >= 0, got {floor!r}")
+    return _seams(_gradient_profiles(s), _gradient_profiles(y), f)
 
 
 def _luma(v: np.ndarray) -> np.ndarray:
