@@ -341,8 +341,8 @@ def evaluate_video(
     *,
     train_fraction: float = DEFAULT_TRAIN_FRACTION,
     length: float = DEFAULT_LENGTH,
-    patch: int = 25,
-    overlap: int = 10,
+    patch: int | None = None,
+    overlap: int | None = None,
     executor=None,
     on_progress: Progress | None = None,
     keep_outputs: bool = False,
@@ -395,8 +395,13 @@ def evaluate_video(
     horizons = HORIZONS["video"]
     summary = _base_summary("video", t, n_train, n_long, s0, methods, train_fraction, horizons)
     summary["size"] = [int(h), int(w), int(c)]
-    summary["patch"], summary["overlap"] = int(patch), int(overlap)
-    borders = PatchGrid(h, w, patch=patch, overlap=overlap).border_lines()
+    from chaosynth.texture.pipeline import KERNEL_OVERLAP, KERNEL_PATCH
+
+    # the kernel model's grid (coherent output moves its grid every frame: no fixed border lines)
+    kp = KERNEL_PATCH if patch is None else int(patch)
+    ko = KERNEL_OVERLAP if overlap is None else int(overlap)
+    summary["patch"], summary["overlap"] = kp, ko
+    borders = PatchGrid(h, w, patch=kp, overlap=ko).border_lines()
     has_borders = bool(borders[0] or borders[1])
     truth = frames[n_train:]
     ev = Evaluation("video", summary, frames, truth)

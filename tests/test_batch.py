@@ -85,7 +85,8 @@ def test_force_redoes_and_json_is_one_object(folder, tmp_path):
     obj = json.loads(r.stdout)
     assert obj["counts"] == {"done": 2, "skipped": 0, "failed": 0}
     assert [f["status"] for f in obj["files"]] == ["done", "done"]
-    assert obj["files"][1]["output_frames"] == 24 and obj["files"][1]["patches"] == 4
+    assert obj["files"][1]["output_frames"] == 24 and obj["files"][1]["method"] == "coherent"
+    assert obj["files"][1]["patches"] >= 4
     assert (out / "b.synth.avi").stat().st_mtime_ns != mtime
     # same bytes whichever executor ran it (-j 2 first, serial now)
     assert np.array_equal(read_video(out / "b.synth.avi").frames, first)

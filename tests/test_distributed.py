@@ -167,8 +167,8 @@ def test_patch_failing_for_good_is_named(clip, dask_ex, tmp_path, mode, why):
     with pytest.raises(ChaosynthError) as info:
         synthesize_texture(clip, N_NEW, params=PARAMS, executor=_Injector(dask_ex, str(tmp_path), 4, mode))
     msg = str(info.value)
-    # patch 4 is the middle one of the 3x3 grid (patch 25, overlap 6): rows 19:44, columns 19:44
-    assert msg.startswith("patch 4 (rows 19:44, columns 19:44)") and why in msg
+    # patch 4 is the middle one of the 3x3 grid (patch 25, overlap 10): rows 15:40, columns 15:40
+    assert msg.startswith("patch 4 (rows 15:40, columns 15:40)") and why in msg
     assert "\n" not in msg
 
 

@@ -19,7 +19,7 @@ from chaosynth.cli.options import (
     texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
-from chaosynth.cli.texture import MIN_FRAMES, TEXTURE_MODEL
+from chaosynth.cli.texture import MIN_FRAMES, TEXTURE_METHOD, TEXTURE_MODEL
 from chaosynth.errors import ChaosynthError, InputError
 
 WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
@@ -112,7 +112,7 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
               help="Output format (default: the input's extension, .avi when that cannot be written).")
 @texture_grid_options
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
-@model_options(**TEXTURE_MODEL)
+@model_options(method=TEXTURE_METHOD, **TEXTURE_MODEL)
 @quiet_option
 @force_option
 @json_option
@@ -131,7 +131,7 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
     src, dst = Path(folder), Path(outdir)
     if not src.is_dir():
         raise InputError(f"{src}: not a folder")
-    if overlap >= patch:
+    if patch is not None and overlap is not None and overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     if dst.exists() and not dst.is_dir():
         raise InputError(f"output {dst} exists and is not a folder")

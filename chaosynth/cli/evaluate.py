@@ -14,7 +14,7 @@ from chaosynth.errors import InputError, ParameterError
 
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
 #: Methods in table order when --methods is not given (then any other registered one).
-METHOD_ORDER = ("kernel", "lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar", "loop", "last", "video-texture")
+METHOD_ORDER = ("coherent", "kernel", "lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar", "loop", "last", "video-texture")
 
 
 def input_kind(path: Path) -> str:
@@ -26,11 +26,14 @@ def input_kind(path: Path) -> str:
     return "series"
 
 
-def parse_methods(value: str | None) -> list[str]:
-    """``"kernel,lds"`` -> names, checked against the registry (default: all, in table order)."""
+def parse_methods(value: str | None, kind: str = "video") -> list[str]:
+    """``"kernel,lds"`` -> names, checked against the registry (default: all, in table order).
+
+    ``coherent`` (the texture command's renderer) exists for videos only.
+    """
     from chaosynth.predict import available_methods
 
-    known = available_methods()
+    known = available_methods() + (["coherent"] if kind == "video" else [])
     if value is None:
         return [m for m in METHOD_ORDER if m in known] + [m for m in known if m not in METHOD_ORDER]
     names = [v.strip() for v in value.split(",") if v.strip()]
@@ -161,10 +164,10 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     inp = Path(input)
     if not inp.exists():
         raise InputError(f"{inp}: no such file")
-    names = parse_methods(methods)
+    kind = input_kind(inp)
+    names = parse_methods(methods, kind)
     E.check_fraction(train_fraction)  # before any reading
     E.check_length(length)
-    kind = input_kind(inp)
     if kind != "video":
         for flag, val in (("--gray", gray or None), ("--crop", crop), ("--downscale", None if downscale == 1 else 1)):
             if val is not None:

@@ -35,9 +35,12 @@ MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaus
 def texture_grid_options(f):
     """Patch grid, workers and colour options shared by ``texture`` and ``batch``."""
     opts = [
-        click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels)."),
-        click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
-                     help="Overlap of neighbouring patches, feathered (0 = the paper's tiling)."),
+        click.option("--patch", type=click.IntRange(min=2), default=None,
+                     help="Patch size in pixels (default: from the clip's spatial correlation length for "
+                          "--method coherent, 25 for kernel)."),
+        click.option("--overlap", type=click.IntRange(min=0), default=None,
+                     help="Overlap of neighbouring patches (default: 3/8 of the patch for coherent, 10 for kernel; "
+                          "0 = the paper's tiling)."),
         click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
                      help="Worker processes (default: all cores)."),
         click.option("--scheduler", default=None,
@@ -60,7 +63,9 @@ def model_options(f=None, **defaults):
     def deco(fn):
         opts = [
             click.option("--method", default=d["method"], show_default=True,
-                         help="kernel, or a baseline: lds, lds-stable, lds-noisefree, pca-ar, loop, last, video-texture."),
+                         help="texture: coherent (patches show source moments chosen by the chaotic model; the "
+                              "default) or kernel (the paper's per-patch forecast); or a baseline: lds, lds-stable, "
+                              "lds-noisefree, pca-ar, loop, last, video-texture."),
             click.option("--neighbours", "-k", type=click.IntRange(min=1), default=d["neighbours"], show_default=True,
                          help="N_n, neighbours per prediction."),
             click.option("--bandwidth", "bandwidth", type=click.FloatRange(min=0, min_open=True), default=d["bandwidth"],

@@ -13,8 +13,10 @@ from chaosynth.cli.options import (
 )
 from chaosynth.errors import InputError
 
-#: Measured defaults for textures (BENCHMARKS.md, "Texture settings").
+#: Measured defaults of the kernel model for textures (BENCHMARKS.md, "Texture settings").
 TEXTURE_MODEL = dict(bandwidth=0.25, neighbours=8, pull=0.8, consistent=False)
+#: The texture command's default method (BENCHMARKS.md, "Texture appearance").
+TEXTURE_METHOD = "coherent"
 MIN_FRAMES = 12
 
 
@@ -37,7 +39,7 @@ def default_output(inp: Path) -> Path:
               help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")
 @click.option("--continuation-only", is_flag=True, help="Write only the new frames.")
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
-@model_options(**TEXTURE_MODEL)
+@model_options(method=TEXTURE_METHOD, **TEXTURE_MODEL)
 @quiet_option
 @force_option
 @json_option
@@ -59,7 +61,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     out = Path(output) if output else default_output(inp)
     check_output(out, force=force, inputs=[inp])
     output_kind(out)
-    if overlap >= patch:
+    if patch is not None and overlap is not None and overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize="none")
     clip = read_video(inp, gray=gray, max_frames=input_frames)
@@ -80,7 +82,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
          f"synthesizing {n_new} frames", quiet)
     t_read = time.perf_counter()
     executor, close = make_executor(jobs, scheduler)
-    bar = Progress("patches", quiet)
+    bar = Progress("frames" if params.method == "coherent" else "patches", quiet)
     try:
         new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap, start=s,
                                         executor=executor, on_progress=bar)
@@ -108,5 +110,9 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     if as_json:
         emit_json(summary)
     else:
-        info(f"wrote {out}: {summary['output_frames']} frames in {summary['timing']['total']:.1f} s "
-             f"(lag median {stats.get('lag', {}).get('median')}, dim median {stats.get('dim', {}).get('median')})", quiet)
+        lag, dim = stats.get("lag"), stats.get("dim")
+        if isinstance(lag, dict):  # per-patch kernel: lag/dimension histograms over pixels
+            how = f"lag median {lag.get('median')}, dim median {dim.get('median')}"
+        else:
+            how = f"{stats.get('method')}, patch {stats.get('patch')}, lag {lag}, dim {dim}"
+        info(f"wrote {out}: {summary['output_frames']} frames in {summary['timing']['total']:.1f} s ({how})", quiet)

@@ -26,6 +26,11 @@ from chaosynth.texture.patches import PatchGrid, StreamingStitcher
 #: waiting for their turn in patch order pile up in memory.
 IN_FLIGHT_PER_WORKER = 8
 
+#: Patch grid of the per-patch kernel forecast (``method="kernel"``): the
+#: paper's 25x25 neighbourhoods, overlapping by 10 (BENCHMARKS.md, "Texture settings").
+KERNEL_PATCH = 25
+KERNEL_OVERLAP = 10
+
 
 @dataclass(frozen=True)
 class PatchTask:
@@ -256,8 +261,8 @@ def synthesize_texture(
     n_new: int,
     *,
     params: PredictParams,
-    patch: int = 25,
-    overlap: int = 6,
+    patch: int | None = None,
+    overlap: int | None = None,
     start: int | None = None,
     executor=None,
     on_progress: Callable[[int, int], None] | None = None,
@@ -271,10 +276,13 @@ def synthesize_texture(
     n_new : int
         Frames to synthesize after frame ``start``.
     params : PredictParams
-        ``method="kernel"`` works per patch (the paper); a baseline method is
-        fitted on whole frames.
-    patch, overlap : int
-        Patch size and overlap of the feathered grid (``overlap=0``: tiling).
+        ``method="coherent"``: every patch shows a source moment chosen by
+        the chaotic model (:func:`chaosynth.texture.coherent.synthesize_coherent`,
+        the command's default); ``method="kernel"`` forecasts every patch's
+        pixels (the paper); a baseline method is fitted on whole frames.
+    patch, overlap : int, optional
+        Patch size and overlap (``overlap=0``: tiling).  Default: from the
+        content for ``coherent``; 25 and 10 for ``kernel``.
     start : int, optional
         Frame the continuation follows (default the last one).
     executor : concurrent.futures.Executor, optional
@@ -312,6 +320,15 @@ def synthesize_texture(
     if not 0 <= start < t:
         raise ParameterError(f"start: frame {start} is outside the clip of {t} frames")
     t0 = time.perf_counter()
+    if params.method == "coherent":
+        from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
+
+        cp = CoherentParams(patch=patch, overlap=overlap, neighbours=params.neighbours,
+                            lag=params.lags[0] if params.lags and len(params.lags) == 1 else None,
+                            dim=params.dims[0] if params.dims and len(params.dims) == 1 else None)
+        return synthesize_coherent(frames, n_new, params=cp, start=start, on_progress=on_progress)
+    patch = KERNEL_PATCH if patch is None else int(patch)
+    overlap = KERNEL_OVERLAP if overlap is None else int(overlap)
     if params.method != "kernel":
         model = params.build().fit(frames.reshape(t, -1).astype(np.float64))
         new = model.forecast(n_new, start=start).reshape(n_new, hgt, wid, ch)
