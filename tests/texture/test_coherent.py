@@ -1,0 +1,133 @@
+"""The coherent renderer, its moments and its seams, on inputs whose right answer is known."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from chaosynth.errors import ParameterError
+from chaosynth.metrics import grain, seam_score
+from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
+from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
+from chaosynth.texture.seams import cut_mask, feather_weights, min_cut
+
+
+def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
+    """A sine grating moving ``speed`` px per frame: every frame is a shifted copy of one image."""
+    tt = np.arange(t)[:, None, None, None]
+    x = np.arange(size)[None, None, :, None]
+    y = np.arange(size)[None, :, None, None]
+    v = 127 + 90 * np.sin(2 * np.pi * (x - speed * tt) / period) + 20 * np.sin(2 * np.pi * y / 24)
+    return np.repeat(np.clip(np.rint(v), 0, 255).astype(np.uint8), channels, axis=3)
+
+
+def test_travelling_wave_continues_as_the_wave():
+    clip = travelling_wave()
+    new, stats = synthesize_coherent(clip, 40, params=CoherentParams(patch=16, overlap=6))
+    assert new.shape == (40, 48, 48, 1) and new.dtype == np.uint8
+    # every synthesized frame is one of the wave's own phases (the period is 8 frames)
+    d = ((new[:, None].astype(float) - clip[None, :8].astype(float)) ** 2).mean(axis=(2, 3, 4))
+    assert d.min(axis=1).max() < 4.0  # rounding and the softened cuts: a few grey levels at most
+    assert seam_score(clip, new)["seam_score"] <= 1.2
+    g = grain(clip, new)
+    assert 0.9 <= g["grain"] <= 1.1
+    assert stats["method"] == "coherent" and stats["patch"] == 16
+
+
+def test_same_input_same_bytes_and_start_in_the_middle():
+    clip = travelling_wave(t=30, size=32, channels=3)
+    a, _ = synthesize_coherent(clip, 12)
+    b, _ = synthesize_coherent(clip, 12)
+    assert a.tobytes() == b.tobytes()
+    mid, _ = synthesize_coherent(clip, 5, start=10, params=CoherentParams(patch=16, overlap=6))
+    assert mid.shape == (5, 32, 32, 3)
+    # from the middle of the clip the natural continuation is the clip itself
+    assert np.abs(mid[0].astype(int) - clip[11].astype(int)).max() <= 2
+
+
+def test_random_noise_video_is_not_replayed():
+    rng = np.random.default_rng(0)
+    base = rng.normal(size=(60, 40, 40, 1))
+    import cv2
+
+    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
+    clip = np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+    new, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6))
+    # several source moments in every frame: not a copy of one source frame
+    assert stats["moments_per_frame"] >= 3
+    from chaosynth.metrics import near_copies
+
+    assert near_copies(clip, new)["fraction"] <= 0.5
+
+
+@pytest.mark.parametrize("bad", [dict(patch=0), dict(patch=10, overlap=10), dict(w_seam=-1), dict(share_cap=1.0),
+                                 dict(neighbours=0), dict(lag=True), dict(soften=float("nan"))])
+def test_bad_settings_name_the_setting(bad):
+    with pytest.raises(ParameterError) as err:
+        CoherentParams(**bad)
+    assert next(iter(bad)) in str(err.value)
+
+
+def test_bad_frames_and_lengths():
+    with pytest.raises(ParameterError, match="frames"):
+        synthesize_coherent(np.zeros((10, 8, 8, 1), np.float32), 3)
+    with pytest.raises(ParameterError, match="at least 4"):
+        synthesize_coherent(np.zeros((3, 8, 8, 1), np.uint8), 3)
+    with pytest.raises(ParameterError, match="n_new"):
+        synthesize_coherent(np.zeros((10, 8, 8, 1), np.uint8), -1)
+    with pytest.raises(ParameterError, match="start"):
+        synthesize_coherent(np.zeros((10, 8, 8, 1), np.uint8), 2, start=10)
+
+
+def test_short_and_still_clips_work():
+    still = np.full((6, 20, 20, 1), 90, np.uint8)
+    new, _ = synthesize_coherent(still, 8)
+    assert (new == 90).all()
+
+
+def test_min_cut_follows_the_cheap_path():
+    err = np.ones((12, 7))
+    path = [3, 3, 4, 5, 5, 4, 3, 2, 2, 3, 4, 4]
+    err[np.arange(12), path] = 0.0
+    assert min_cut(err).tolist() == path
+
+
+def test_cut_mask_keeps_placed_side_and_fills_the_rest():
+    new = np.zeros((10, 10, 1), np.float32)
+    old = np.zeros((10, 10, 1), np.float32)
+    placed = np.zeros((10, 10), bool)
+    assert (cut_mask(new, old, placed) == 1).all()
+    placed[:, :4] = True  # a left band of 4 columns
+    old[:, :4] = 50.0
+    new[:, 1] = 50.0  # the two agree on column 1 only, so the cut runs through it
+    m = cut_mask(new, old, placed, soften=0)
+    assert (m[:, :2] == 0).all() and (m[:, 2:] == 1).all()
+
+
+def test_feather_weights_ramp():
+    w = feather_weights(6, 6, 3)[..., 0]
+    assert w.shape == (6, 6) and w[2, 2] == 1.0 and np.isclose(w[0, 2], 1 / 3)
+
+
+def test_distance_tables_are_symmetric_and_zero_on_the_diagonal():
+    clip = travelling_wave(t=10, size=16)
+    d = patch_distance_tables(clip, [(0, 16, 0, 16), (0, 8, 8, 16)], factor=2)
+    assert d.shape == (2, 10, 10)
+    assert np.allclose(d, d.transpose(0, 2, 1)) and (np.diagonal(d, axis1=1, axis2=2) == 0).all()
+    # period 8 frames: moment 0 and moment 8 are the same image
+    assert d[0, 0, 8] < 1e-3 < d[0, 0, 4]
+
+
+def test_block_mean_and_correlation_length():
+    v = np.arange(2 * 5 * 5, dtype=np.uint8).reshape(2, 5, 5, 1)
+    b = block_mean(v, 2)
+    assert b.shape == (2, 3, 3, 1) and b[0, 0, 0, 0] == np.mean([0, 1, 5, 6])
+    rng = np.random.default_rng(1)
+    import cv2
+
+    fine = np.stack([cv2.GaussianBlur(rng.normal(size=(64, 64)), (0, 0), 1.0) for _ in range(20)])[..., None]
+    coarse = np.stack([cv2.GaussianBlur(rng.normal(size=(64, 64)), (0, 0), 5.0) for _ in range(20)])[..., None]
+    lf, lc = correlation_length(fine), correlation_length(coarse)
+    assert max(lf) < min(lc)
+    assert auto_patch((127 + 300 * fine).clip(0, 255).astype(np.uint8))[0] <= auto_patch(
+        (127 + 3000 * coarse).clip(0, 255).astype(np.uint8))[0]
