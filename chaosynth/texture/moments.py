@@ -104,11 +104,13 @@ def clip_lag_dim(frames: np.ndarray, *, components: int = 5, max_dim: int = 6) -
     cv = block_mean(frames, 4)
     x = cv.reshape(cv.shape[0], -1).astype(np.float64)
     x -= x.mean(axis=0)
-    u, s, _ = np.linalg.svd(x, full_matrices=False)
-    if s.size == 0 or s[0] <= 1e-9:
+    # principal components from the T x T Gram matrix (T is far smaller than the pixel count)
+    ev, vec = np.linalg.eigh(x @ x.T)
+    ev, vec = ev[::-1], vec[:, ::-1]
+    if ev.size == 0 or ev[0] <= 1e-12:
         return 1, 1
-    k = int(min(components, (s > 1e-6 * s[0]).sum()))
-    est = estimate_embedding(u[:, :k] * s[:k], max_dim=max_dim)
+    k = int(min(components, (ev > 1e-12 * ev[0]).sum()))
+    est = estimate_embedding(vec[:, :k] * np.sqrt(np.maximum(ev[:k], 0)), max_dim=max_dim)
     moving = ~est.constant
     if not moving.any():
         return 1, 1

@@ -31,20 +31,18 @@ def min_cut(err: np.ndarray) -> np.ndarray:
         The path's column in every row (ties go to the leftmost column).
     """
     h, w = err.shape
-    cost = np.array(err, dtype=np.float64)
-    back = np.zeros((h, w), np.int8)
-    inf = np.full(1, np.inf)
-    cols = np.arange(w)
+    cost = np.full((h, w + 2), np.inf)
+    cost[:, 1:-1] = err
     for y in range(1, h):
         prev = cost[y - 1]
-        stack = np.stack([np.concatenate((inf, prev[:-1])), prev, np.concatenate((prev[1:], inf))])
-        arg = np.argmin(stack, axis=0)
-        cost[y] += stack[arg, cols]
-        back[y] = arg - 1
+        cost[y, 1:-1] += np.minimum(np.minimum(prev[:-2], prev[1:-1]), prev[2:])
     cut = np.empty(h, np.int64)
-    cut[-1] = int(np.argmin(cost[-1]))
-    for y in range(h - 1, 0, -1):
-        cut[y - 1] = cut[y] + back[y, cut[y]]
+    x = int(np.argmin(cost[-1, 1:-1]))
+    cut[-1] = x
+    for y in range(h - 1, 0, -1):  # back along the cheapest predecessor (padded index x + 1 +- 1)
+        row = cost[y - 1]
+        x = x - 1 + int(np.argmin(row[x : x + 3]))
+        cut[y - 1] = x
     return cut
 
 
