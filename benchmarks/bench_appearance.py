@@ -17,14 +17,14 @@ near-copy fraction).  Checks against issue #11's bands.  Writes into ``--out``
 table, also printed on stdout), ``results.json`` and one contact sheet per clip
 (``<clip>.png``: a row per method).
 
-Methods (``--methods``, repeatable or space separated): ``kernel`` = the CLI
-defaults; ``paper`` = ``--config configs/paper.toml``; any other name N =
-``--method N`` (e.g. ``video-texture``); ``LABEL=ARGS`` = the CLI defaults plus
-ARGS (shell-split texture options; a leading ``--config FILE`` goes before the
-subcommand), e.g. ``"coherent=--renderer coherent --patch 32"``.
+Methods (``--methods``, repeatable or space separated): ``coherent`` (or
+``default``) = the CLI defaults; ``paper`` = ``--config configs/paper.toml``; any
+other name N = ``--method N`` (e.g. ``kernel``, ``video-texture``); ``LABEL=ARGS`` =
+the CLI defaults plus ARGS (shell-split texture options; a leading ``--config
+FILE`` goes before the subcommand), e.g. ``"p32=--patch 32"``.
 
 Run: .venv/bin/python benchmarks/bench_appearance.py [--quick] [--only fire5]
-[--methods kernel video-texture] [--jobs 2] [--out DIR]
+[--methods coherent kernel video-texture] [--jobs 2] [--out DIR]
 (``--quick``: the five 64x64 clips only).  The full run is long (DynTex 352x288x250
 colour clips to 750 frames with the kernel model take minutes each).
 """
@@ -53,7 +53,7 @@ from chaosynth.jsonsafe import jsonable  # noqa: E402
 from chaosynth.metrics import appearance_report, seam_score, texture_report  # noqa: E402
 
 LENGTH = 3  # output length as a multiple of the input's
-DEFAULT_METHODS = ("kernel", "video-texture")
+DEFAULT_METHODS = ("coherent", "kernel", "video-texture")
 SMALL = ["fire5_exemplar", "ocean_De_exemplar", "waterfall1_exemplar", "waterfall3_exemplar", "goldenlines_exemplar"]
 
 # (label, file, first frames, crop (row0, row1, col0, col1) or "centre128", downscale)
@@ -87,8 +87,8 @@ def method_args(spec: str) -> tuple[str, list[str], list[str]]:
     if "=" in spec:
         label, rest = spec.split("=", 1)
         args = shlex.split(rest)
-    elif spec == "kernel":
-        label, args = spec, []
+    elif spec in ("coherent", "default"):
+        label, args = "coherent", []  # the command's defaults
     elif spec == "paper":
         label, args = spec, ["--config", str(ROOT / "configs" / "paper.toml")]
     else:
