@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.texture.moments import auto_patch, clip_lag_dim, patch_distance_tables
+from chaosynth.texture.moments import auto_patch, clip_lag_dim, patch_distance_tables, step_ratio
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
@@ -85,15 +85,26 @@ class CoherentParams:
         Sigma of the brightness correction, as a fraction of the overlap.
     jitter : bool
         Shift the grid every frame.
+    temperature : float
+        Each patch draws its moment from ``exp(-cost / temperature)`` (by
+        the Gumbel-max rule, seeded by ``seed``, the frame and the patch), not
+        always the cheapest: without it the whole output falls into a cycle
+        (ocean: every patch repeated with a period of 52 frames, switching in
+        step) and patches that started together keep switching together.
+        0 = always the cheapest.
+    seed : int
+        Seed of those draws: the same seed gives the same bytes.
     fade : int
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
         that reaches the clip's end is cut (no frozen frame is blended in).
-        ``None``: 2 for grey clips, 0 for colour — blending two moments of a
-        flame makes colours the flame never shows (off-palette share on the
-        HD flame crop 0.03% -> 2.1%), while on grey clips the fade removes the
-        frame jumps of switching patches (flag crop: 23 frames above the
-        source's 99th percentile -> 0).
+        ``None``: 2 for grey clips and for slow colour clips (a typical
+        frame-to-frame change under half the change between two random
+        frames: ocean 0.27), 0 for fast colour clips (flames 0.8-0.9, fire5
+        0.67) — blending two moments of a flame makes colours the flame never
+        shows (off-palette share on the HD flame crop 0.03% -> 2.1%), while
+        elsewhere the fade removes the frame jumps of switching patches
+        (flag crop: 23 frames above the source's 99th percentile -> 0).
     """
 
     patch: int | None = None
@@ -112,6 +123,8 @@ class CoherentParams:
     lowpass: float = 0.5
     jitter: bool = True
     fade: int | None = None
+    temperature: float = 0.1
+    seed: int = 0
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -126,7 +139,9 @@ class CoherentParams:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "soften", "lowpass"):
+        if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
+            raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "soften", "lowpass", "temperature"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -212,7 +227,7 @@ def synthesize_coherent(
     elif p.overlap is None:
         p = replace(p, overlap=max(1, int(round(0.375 * p.patch))) if p.patch > 2 else 0)
     if p.fade is None:
-        p = replace(p, fade=2 if C == 1 else 0)
+        p = replace(p, fade=2 if C == 1 or step_ratio(frames) < 0.5 else 0)
     patch, overlap = int(p.patch), int(p.overlap)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
@@ -251,6 +266,9 @@ def synthesize_coherent(
     ramps: dict[tuple[int, int], np.ndarray] = {}
     fade_from = np.zeros(n_p, np.int64)  # the old track's moment at the current frame
     fade_left = np.zeros(n_p, np.int64)  # frames of cross-fade still to go
+    min_back = max(2, T // 8)
+    # a track leaves the clip early enough to cross-fade from its last frames
+    last_run = max(lo + 1, T - 1 - int(p.fade))
     kk = min(p.neighbours, n_sel)
     switches = 0
     moments = np.zeros(n_new, np.int64)
@@ -264,6 +282,7 @@ def synthesize_coherent(
             boxes = boxes_at(_bounce(k + pad // 2, pad), _bounce(k, pad))
         else:
             boxes = home
+        rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
         canvas = np.zeros((H, W, C), np.float32)
         soft = np.zeros((H, W, C), np.float32)
         soft_w = np.zeros((H, W, 1), np.float32)
@@ -281,12 +300,16 @@ def synthesize_coherent(
             sel = dq[:n_sel]
             nb = np.argpartition(sel, kk - 1)[:kk] if kk < n_sel else np.arange(n_sel)
             cands = set((full[nb] + 1).tolist())
-            if prev + 1 <= T - 1:
+            if prev + 1 <= last_run:
                 cands.add(prev + 1)
             for q in (left_of[i], top_of[i]):
                 if q >= 0:
                     cands.add(int(labels[q, now + 1]))
             cand = np.array(sorted(cands), np.int64)
+            # no stalls and no short loops: a patch never steps back by less than min_back frames
+            keep = (cand > prev) | (cand < prev - min_back)
+            if keep.any():
+                cand = cand[keep]
             before = cand - 1
             trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
             cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
@@ -306,6 +329,8 @@ def synthesize_coherent(
             if p.w_share > 0 and i > 0:
                 near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1).sum(axis=1)
                 cost += p.w_share * np.maximum(0.0, (near + 1) / n_p - p.share_cap) / (1 - p.share_cap)
+            if p.temperature > 0:
+                cost -= p.temperature * rng.gumbel(size=cost.size)
             c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment
             labels[i, now + 1] = c
             if c != prev + 1:
