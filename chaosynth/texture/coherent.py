@@ -64,8 +64,9 @@ class CoherentParams:
     patch, overlap : int or None
         Patch size and overlap in pixels; ``None``: from the content
         (:func:`chaosynth.texture.moments.auto_patch`).
-    factor : int
-        Block size of the patch states.
+    factor : int or None
+        Block size of the patch states; ``None``: ``max(4, patch // 8)``, so a
+        state holds at most about 8 x 8 blocks whatever the patch size.
     neighbours : int
         Nearest source moments proposed per patch and frame.
     w_pred, w_seam, w_switch, w_share : float
@@ -109,10 +110,10 @@ class CoherentParams:
 
     patch: int | None = None
     overlap: int | None = None
-    factor: int = 4
+    factor: int | None = None
     neighbours: int = 8
     w_pred: float = 1.0
-    w_seam: float = 3.0
+    w_seam: float = 6.0
     w_switch: float = 0.3
     w_share: float = 10.0
     share_cap: float = 0.35
@@ -137,6 +138,8 @@ class CoherentParams:
             raise ParameterError(f"overlap: must be smaller than patch {self.patch}, got {self.overlap}")
         for name in ("factor", "neighbours"):
             v = getattr(self, name)
+            if name == "factor" and v is None:
+                continue
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 1:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
@@ -226,6 +229,8 @@ def synthesize_coherent(
         p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
     elif p.overlap is None:
         p = replace(p, overlap=max(1, int(round(0.375 * p.patch))) if p.patch > 2 else 0)
+    if p.factor is None:
+        p = replace(p, factor=max(4, int(p.patch) // 8))
     if p.fade is None:
         p = replace(p, fade=2 if C == 1 or step_ratio(frames) < 0.5 else 0)
     patch, overlap = int(p.patch), int(p.overlap)
@@ -287,6 +292,9 @@ def synthesize_coherent(
         soft = np.zeros((H, W, C), np.float32)
         soft_w = np.zeros((H, W, 1), np.float32)
         placed = np.zeros((H, W), bool)
+        # pixels each patch adds to the frame (its box less what earlier patches cover)
+        areas = np.array([max(0, y1 - y0) * max(0, x1 - x0) for (y0, y1, x0, x1) in boxes], np.float64)
+        areas *= (H * W) / max(1.0, areas.sum())
         for i, (y0, y1, x0, x1) in enumerate(boxes):
             hist = labels[i]
             prev = int(hist[now])
@@ -327,8 +335,10 @@ def synthesize_coherent(
                 mis = ((cpx.astype(np.float32) - old[None]) ** 2).mean(axis=(1, 2))
                 cost += p.w_seam * mis / pix_step
             if p.w_share > 0 and i > 0:
-                near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1).sum(axis=1)
-                cost += p.w_share * np.maximum(0.0, (near + 1) / n_p - p.share_cap) / (1 - p.share_cap)
+                # share of the frame's area already showing (nearly) this moment, this patch included
+                near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
+                share = (near + areas[i]) / (H * W)
+                cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
             if p.temperature > 0:
                 cost -= p.temperature * rng.gumbel(size=cost.size)
             c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment

@@ -121,27 +121,26 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     """Spatial correlation length of the motion, in pixels, down the rows and across the columns.
 
     The smallest shift at which the autocorrelation of the frames' temporal
-    fluctuation (each pixel less its mean over time, in luma) falls below
-    ``threshold``; half the frame size when it never does.
+    fluctuation (each pixel less its mean over time, each frame less its
+    mean, in luma) falls below ``threshold``; half the frame size when it
+    never does.  Autocorrelations of every shift at once by FFT, on at most
+    50 frames.
     """
-    v = frames.astype(np.float32)
+    v = frames[:: max(1, frames.shape[0] // 50)].astype(np.float32)
     v = v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
-    step = max(1, v.shape[0] // 50)  # 50 frames are plenty for a correlation
-    v = v[::step]
     v = v - v.mean(axis=0)
     v = v - v.mean(axis=(1, 2), keepdims=True)  # flicker of the whole frame is no spatial scale
-    var = float((v * v).mean())
     out = []
     for axis in (1, 2):
         n = v.shape[axis]
+        spec = np.fft.rfft(v, n=2 * n, axis=axis)
+        ac = np.fft.irfft(np.abs(spec) ** 2, n=2 * n, axis=axis)
+        ac = ac.sum(axis=tuple(a for a in (0, 1, 2) if a != axis))[:n] / (n - np.arange(n))
         length = max(1, n // 2)
-        if var > 0:
-            for lag in range(1, n // 2):
-                a = np.take(v, np.arange(n - lag), axis=axis)
-                b = np.take(v, np.arange(lag, n), axis=axis)
-                if float((a * b).mean()) / var < threshold:
-                    length = lag
-                    break
+        if ac[0] > 0:
+            below = np.nonzero(ac[1 : n // 2] / ac[0] < threshold)[0]
+            if below.size:
+                length = int(below[0]) + 1
         out.append(length)
     return out[0], out[1]
 

@@ -69,20 +69,32 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
     if not placed.any():
         return alpha
     err = ((new - old) ** 2).sum(axis=-1)
-    left = int(placed[-1].sum()) if placed[-1, 0] else 0  # the bottom row is in no top band
-    top = int(placed[:, -1].sum()) if placed[0, -1] else 0  # the right column is in no left band
+    # the bands: leading rows with placed pixels in the right half (what the upper patches
+    # left), leading columns with placed pixels in the lower half (what the left patch left)
+    top = _leading(placed[:, w // 2 :].any(axis=1))
+    left = _leading(placed[h // 2 :, :].any(axis=0))
     if left > 0:
         cut = min_cut(err[:, :left])
         alpha *= (np.arange(w)[None, :] > cut[:, None]).astype(np.float32)
     if top > 0:
         cut = min_cut(err[:top, :].T)
         alpha *= (np.arange(h)[:, None] > cut[None, :]).astype(np.float32)
+    outside = placed.copy()  # placed pixels in neither band (odd shapes at the frame's edges): keep them
+    outside[:top] = False
+    outside[:, :left] = False
+    alpha[outside] = 0.0
     if soften > 0:
         import cv2
 
         alpha = cv2.GaussianBlur(alpha, (0, 0), soften, borderType=cv2.BORDER_REPLICATE)
     alpha[~placed] = 1.0
     return alpha
+
+
+def _leading(flags: np.ndarray) -> int:
+    """Length of the leading run of True in a 1-D bool array."""
+    off = np.flatnonzero(~flags)
+    return int(off[0]) if off.size else int(flags.size)
 
 
 def feather_weights(h: int, w: int, overlap: int) -> np.ndarray:
