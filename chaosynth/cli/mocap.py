@@ -85,10 +85,11 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
               help="Model a CSV of 3-D joint positions (J*3 columns per frame) instead of an AMC; output CSV.")
 @click.option("--reference-joint", default=None,
               help="With --positions: joint (index or header name) the others are taken relative to (default 0).")
-@click.option("--limits", type=click.Choice(["asf", "observed", "none"]), default="asf", show_default=True,
-              help="asf: clamp every output frame to the ASF joint limits, shifting the root so planted feet stay "
-                   "put; observed: keep the input verbatim, clamp the continuation to the ASF limits widened to "
-                   "the input's range; none: no clamping.")
+@click.option("--limits", type=click.Choice(["observed", "asf", "none"]), default="observed", show_default=True,
+              help="observed: the recording is written back verbatim and the continuation is clamped to the ASF "
+                   "joint limits widened to the range the performer reached; asf: clamp every output frame to the "
+                   "ASF limits -- this clamps the recording too (the first frames then differ from the input), "
+                   "the root shifted so planted feet stay put; none: no clamping.")
 @click.option("--standardize", type=click.Choice(["channel", "global", "none"]), default=MOCAP_STANDARDIZE,
               show_default=True,
               help="Channel scaling before embedding; global keeps degrees, so the big limbs lead the neighbour "
@@ -203,8 +204,7 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
                             model_options=MOCAP_MODEL_OPTIONS,
                             on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
     t_synth = time.perf_counter()
-    result = motion.with_values(values)
-    result.frame_numbers = np.arange(1, len(values) + 1)
+    result = motion.with_values(values, keep=s + 1)
     write_amc(out, result)
     written = {"amc": str(out)}
     if bvh is not None:
@@ -222,8 +222,12 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
 
     quality = None
     if frames - s - 1 >= 8:
+        from chaosynth.mocap.pipeline import observed_limits
+
         quality = long_synthesis_report(skeleton, motion.values, values, fps=fps, start=s, detrend=MOCAP_DETREND,
-                                        clamped=limits == "asf")  # fmt: skip
+                                        clamped=limits == "asf",
+                                        limits=observed_limits(skeleton, motion.values) if limits == "observed"
+                                        else None)  # fmt: skip
     held = None
     if held_out:
         held = held_out_errors(skeleton, motion.values, params=params, fps=fps, detrend=MOCAP_DETREND,

@@ -40,9 +40,15 @@ def fail(name: str, lineno: int, message: str) -> InputError:
     return InputError(f"{name} line {lineno}: {message}")
 
 
-def to_float(token: str, name: str, lineno: int, what: str = "value") -> float:
-    """``float(token)`` or an :class:`InputError` naming the file and line."""
+def to_float(token: str, name: str, lineno: int, what: str = "value", *, allow_inf: bool = False) -> float:
+    """``float(token)`` or an :class:`InputError` naming the file and line.
+
+    NaN is always refused, infinities unless ``allow_inf`` (ASF limits may be ``inf``).
+    """
     try:
-        return float(token)
+        x = float(token)
     except ValueError:
         raise fail(name, lineno, f"{what} {token!r} is not a number") from None
+    if x != x or (not allow_inf and x in (float("inf"), float("-inf"))):
+        raise fail(name, lineno, f"{what} {token!r} is not a finite number")
+    return x

@@ -41,6 +41,14 @@ class Motion:
     frame_numbers : np.ndarray [shape=(T,), dtype=int]
     fps : float
         Frames per second (AMC files do not store it; CMU uses 120).
+    verbatim : tuple of tuple of str
+        The bone lines of the first frames as they were read (set by the
+        reader, carried by :meth:`with_values`).  :func:`write_amc` writes a
+        frame's lines back verbatim while its values still equal
+        ``verbatim_values`` (so a recording is reproduced to the file's own
+        decimals); other frames are formatted.
+    verbatim_values : np.ndarray [shape=(len(verbatim), C)], optional
+        The values parsed from ``verbatim``.
     """
 
     skeleton: Skeleton
@@ -49,6 +57,8 @@ class Motion:
     header: tuple[str, ...] = DEFAULT_HEADER
     frame_numbers: np.ndarray = field(default=None)
     fps: float = 120.0
+    verbatim: tuple = ()
+    verbatim_values: np.ndarray = field(default=None, repr=False)
 
     def __post_init__(self):
         vals = np.asarray(self.values, dtype=np.float64)
@@ -75,6 +85,14 @@ class Motion:
         self.header = tuple(self.header)
         if not (np.isfinite(self.fps) and self.fps > 0):
             raise ParameterError(f"fps: must be a positive number, got {self.fps!r}")
+        self.verbatim = tuple(tuple(f) for f in self.verbatim)
+        if self.verbatim:
+            vv = None if self.verbatim_values is None else np.array(self.verbatim_values, dtype=np.float64)
+            if vv is None or vv.shape != (len(self.verbatim), c):
+                raise ParameterError("verbatim_values: expected one row of values per verbatim frame")
+            self.verbatim_values = vv
+        else:
+            self.verbatim_values = None
 
     @property
     def n_frames(self) -> int:
@@ -84,9 +102,21 @@ class Motion:
     def channel_names(self) -> list[str]:
         return self.skeleton.channel_names()
 
-    def with_values(self, values) -> "Motion":
-        """Same skeleton, header, bone order and fps; new values, frames numbered from 1."""
-        return Motion(self.skeleton, values, self.bone_order, self.header, None, self.fps)
+    def with_values(self, values, *, keep: int = 0) -> "Motion":
+        """Same skeleton, header, bone order and fps; new values, frames numbered on from the first one's.
+
+        The verbatim text of the first ``keep`` frames is carried, for the
+        leading frames whose values are unchanged (:func:`write_amc` then
+        writes them as they were read).
+        """
+        vals = np.asarray(values, dtype=np.float64)
+        first = int(self.frame_numbers[0]) if len(self.frame_numbers) else 1
+        n = min(int(keep), len(self.verbatim), len(vals))
+        same = 0
+        while same < n and np.array_equal(vals[same], self.verbatim_values[same]):
+            same += 1
+        return Motion(self.skeleton, vals, self.bone_order, self.header, first + np.arange(len(vals)), self.fps,
+                      self.verbatim[:same], self.verbatim_values[:same] if same else None)  # fmt: skip
 
 
 def _radians(header) -> bool:
@@ -138,12 +168,16 @@ def _parse(lines: list[str], skel: Skeleton, name: str, fps: float) -> Motion:
     frame_line = 0
     seen: dict[str, int] = {}
     row: list[float] = []
+    frame_text: list[str] = []
+    texts: list[tuple[str, ...]] = []
+    frame_lines: dict[int, int] = {}
 
     def close_frame():
         if len(seen) < len(required) or not required.issubset(seen):
             lacking = sorted(required - set(seen), key=list(slices).index)
             raise fail(name, frame_line, f"frame {frames[-1]} lacks bone(s) {', '.join(map(repr, lacking))}")
         rows.append(row)
+        texts.append(tuple(frame_text))
 
     lineno = 0
     for lineno, raw in enumerate(lines, 1):
@@ -159,13 +193,18 @@ def _parse(lines: list[str], skel: Skeleton, name: str, fps: float) -> Motion:
         if line[0] == "#":
             continue
         if line.isdigit():
+            number = int(line)
             if frames:
                 close_frame()
-            frames.append(int(line))
+                _check_frame_number(name, lineno, number, frames[-1], frame_lines)
+            frames.append(number)
+            frame_lines[number] = lineno
             frame_line = lineno
             seen = {}
             row = [0.0] * n_chan
+            frame_text = []
             continue
+        frame_text.append(raw)
         tok = line.split()
         bone = tok[0]
         n = expected.get(bone)
@@ -196,7 +235,20 @@ def _parse(lines: list[str], skel: Skeleton, name: str, fps: float) -> Motion:
     values = np.array(rows, dtype=np.float64)
     if _radians(header):
         values[:, skel.angle_channels()] = np.rad2deg(values[:, skel.angle_channels()])
-    return Motion(skel, values, tuple(first_order), tuple(header), np.array(frames), fps)
+    return Motion(skel, values, tuple(first_order), tuple(header), np.array(frames), fps, tuple(texts), values)
+
+
+def _check_frame_number(name: str, lineno: int, number: int, previous: int, lines: dict[int, int]) -> None:
+    """Frames must be numbered consecutively: refuse a repeat, a step back or a gap, naming the line."""
+    if number == previous + 1:
+        return
+    if number in lines:
+        raise fail(name, lineno, f"frame number {number} appears twice (first at line {lines[number]})")
+    if number <= previous:
+        raise fail(name, lineno, f"frame number {number} is out of order (it follows frame {previous})")
+    missing = f"frame {previous + 1}" if number == previous + 2 else f"frames {previous + 1}-{number - 1}"
+    raise fail(name, lineno, f"frame number {number} follows frame {previous}: {missing} missing "
+                             f"(frames must be numbered consecutively)")  # fmt: skip
 
 
 def _is_float(t: str) -> bool:
@@ -219,7 +271,9 @@ def write_amc(path: str | os.PathLike, motion: Motion, *, decimals: int = 6) -> 
     """Write ``motion`` as an AMC file (LF line endings), atomically.
 
     The header lines and the per-frame bone order of ``motion`` are reproduced;
-    numbers are written with ``decimals`` decimals, trailing zeros trimmed.
+    frames still holding the values they were read with are written back as
+    read (``Motion.verbatim``); the others with ``decimals`` decimals,
+    trailing zeros trimmed.
 
     Parameters
     ----------
@@ -246,8 +300,12 @@ def write_amc(path: str | os.PathLike, motion: Motion, *, decimals: int = 6) -> 
         values[:, skel.angle_channels()] = np.deg2rad(values[:, skel.angle_channels()])
     slices = skel.channel_slices()
     out: list[str] = list(motion.header)
+    n_verbatim = len(motion.verbatim)
     for t in range(len(values)):
         out.append(str(int(motion.frame_numbers[t])))
+        if t < n_verbatim and np.array_equal(motion.values[t], motion.verbatim_values[t]):
+            out.extend(motion.verbatim[t])
+            continue
         row = values[t]
         for bone in motion.bone_order:
             s = slices.get(bone)

@@ -384,6 +384,8 @@ class _Parser:
             b["direction"] = self.floats(tok[1:], 3, lineno, "direction")
         elif key == "length":
             (b["length"],) = self.floats(tok[1:], 1, lineno, "length")
+            if b["length"] < 0:
+                raise self.err(lineno, f"bone length {tok[1]} is negative")
         elif key == "axis":
             order = "XYZ"
             nums = tok[1:]
@@ -414,8 +416,8 @@ class _Parser:
         if rest:
             raise self.err(lineno, f"limits must be '(lo hi)' pairs, found {rest!r}")
         for lo, hi in _PAIR.findall(text):
-            lo_v = to_float(lo, self.name, lineno, "limit")
-            hi_v = to_float(hi, self.name, lineno, "limit")
+            lo_v = to_float(lo, self.name, lineno, "limit", allow_inf=True)
+            hi_v = to_float(hi, self.name, lineno, "limit", allow_inf=True)
             if lo_v > hi_v:
                 raise self.err(lineno, f"limit ({lo} {hi}) has lower bound above upper bound")
             self.bone["limits"].append((lo_v, hi_v))

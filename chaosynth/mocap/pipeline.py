@@ -41,7 +41,8 @@ from chaosynth.params import PredictParams
 from chaosynth.validation import positive_float, positive_int
 
 __all__ = [
-    "MOCAP_PARAMS", "MOCAP_MODEL_OPTIONS", "MOCAP_DETREND", "POSITIONS_PARAMS", "MIN_FRAMES", "synthesize_motion",
+    "MOCAP_PARAMS", "MOCAP_MODEL_OPTIONS", "MOCAP_DETREND", "POSITIONS_PARAMS", "MIN_FRAMES", "DEFAULT_LIMITS",
+    "synthesize_motion",
     "synthesize_positions", "fit_motion_model", "keep_contacts", "level_series", "observed_limits", "clamp_to",
 ]  # fmt: skip
 
@@ -124,7 +125,10 @@ def _model_stats(model, names: list[str]) -> dict:
     return stats
 
 
-LIMITS = ("asf", "observed", "none")
+LIMITS = ("observed", "asf", "none")
+
+#: Default joint-limit mode: the recording verbatim, the continuation within the range it reached.
+DEFAULT_LIMITS = "observed"
 
 
 def observed_limits(skeleton: Skeleton, values) -> np.ndarray:
@@ -339,6 +343,9 @@ def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCA
     levelled : list of str
     """
     enc = MotionEncoding.fit(skeleton, values)
+    if enc.n_series == 0:
+        raise ParameterError(f"values: no channel moves over the {len(values)} frames (every channel is constant); "
+                             "there is no motion to continue")  # fmt: skip
     series = enc.encode(values)
     anchor = len(series) - 1 if anchor is None else anchor
     series, levelled = level_series(series, enc.series_names, anchor, detrend)
@@ -378,7 +385,7 @@ def synthesize_motion(
     skeleton: Skeleton | None = None,
     params: PredictParams = MOCAP_PARAMS,
     start: int | None = None,
-    limits: str = "asf",
+    limits: str = DEFAULT_LIMITS,
     contacts: bool = True,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
@@ -400,15 +407,17 @@ def synthesize_motion(
     start : int, optional
         Last input frame kept; the continuation predicts frame ``start + 1`` on.
         Default: the last input frame.  The model is trained on all input frames.
-    limits : {"asf", "observed", "none"}
+    limits : {"observed", "asf", "none"}
         Joint limits.  The model always learns from the input as recorded.
-        ``"asf"`` (default): the whole output, copied frames ``0..start``
-        included, is clamped to the ASF limits, so every frame is a legal
-        pose and there is no step at the seam (CMU trials exceed their own
-        limits at the wrists, thumbs, neck and, at push-off, the hips; see
-        ``contacts``).  ``"observed"``: the input is kept verbatim and the
-        continuation is clamped to the ASF limits widened to the range the
-        input reaches.  ``"none"``: nothing is clamped.
+        ``"observed"`` (default, :data:`DEFAULT_LIMITS`): frames
+        ``0..start`` are the input's values untouched, and the continuation
+        is clamped to the ASF limits widened to the range the input reaches
+        (:func:`observed_limits`).  ``"asf"``: the whole output *including
+        the recording* is clamped to the ASF limits, so every frame is a
+        legal pose (CMU trials exceed their own limits at the wrists,
+        thumbs, neck and, at push-off, the hips; see ``contacts``): the
+        copied frames then differ from the input.  ``"none"``: nothing is
+        clamped.
     contacts : bool
         With ``limits="asf"``: shift the root so clamping does not drag the
         supporting foot (:func:`keep_contacts`).
@@ -423,8 +432,8 @@ def synthesize_motion(
     Returns
     -------
     values : np.ndarray [shape=(n_total, C)]
-        Rows ``0..start`` are the input's (with ``limits="asf"`` clamped, root
-        shifted to keep the feet); the rest is synthesised.
+        Rows ``0..start`` are the input's, unchanged (with ``limits="asf"``
+        clamped, root shifted to keep the feet); the rest is synthesised.
     stats : dict
         Frames, channels embedded and carried, lag/dim summary, timings.
     """

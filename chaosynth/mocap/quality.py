@@ -179,10 +179,16 @@ def held_out_errors(
 
 
 # ------------------------------------------------------------------ long synthesis
-def limit_violation(skeleton: Skeleton, values) -> float:
-    """Largest excursion (degrees or file units) of any channel beyond its ASF limits; 0 inside."""
+def limit_violation(skeleton: Skeleton, values, limits=None) -> float:
+    """Largest excursion (degrees or file units) of any channel beyond its limits; 0 inside.
+
+    ``limits [shape=(C, 2)]`` default to the ASF's (e.g. pass
+    :func:`~chaosynth.mocap.pipeline.observed_limits` for ``--limits observed``).
+    """
+    from chaosynth.mocap.pipeline import clamp_to
+
     v = np.asarray(values, dtype=np.float64)
-    c = clamp_to_limits(skeleton, v)
+    c = clamp_to_limits(skeleton, v) if limits is None else clamp_to(skeleton, v, np.asarray(limits, float))
     ang = skeleton.angle_channels()
     d = np.abs(c - v)
     d[:, ang] = np.abs(wrap_degrees(c[:, ang] - v[:, ang]))
@@ -260,6 +266,7 @@ def long_synthesis_report(
     window: int | None = None,
     detrend=None,
     clamped: bool = False,
+    limits=None,
 ) -> dict:
     """Check a long synthesis against its source.
 
@@ -287,13 +294,16 @@ def long_synthesis_report(
         cuts below a quarter are left out and listed in
         ``std_pinned_channels``); everything else is always compared with
         ``source`` as given.
+    limits : np.ndarray [shape=(C, 2)], optional
+        The limits the synthesis should respect (default the ASF's; with
+        ``--limits observed`` pass :func:`~chaosynth.mocap.pipeline.observed_limits`).
 
     Returns
     -------
     dict
         Measured figures, and ``passed`` (name -> bool) against :data:`LIMITS`:
 
-        * ``limits``: every synthesised value within the ASF limits (1e-9);
+        * ``limits``: every synthesised value within ``limits`` (1e-9);
         * ``bone_lengths``: largest change of a measured bone length over the
           frames (< 0.001 mm) and largest deviation from the ASF (< 0.01 mm);
         * ``gait_period``: stride period (:func:`stride_period` of both feet's
@@ -322,7 +332,7 @@ def long_synthesis_report(
     pc = po[start + 1 :]
     rep: dict = {"source_frames": t, "synth_frames": len(out), "window_frames": width}
 
-    rep["limit_violation"] = limit_violation(skeleton, cont)
+    rep["limit_violation"] = limit_violation(skeleton, cont, limits)
     rep["source_limit_violation"] = limit_violation(skeleton, src)
     lengths = bone_lengths(skeleton, po)
     rep["bone_length_dev_mm"] = float(np.abs(lengths - bone_lengths(skeleton)[None]).max() * 1000.0)

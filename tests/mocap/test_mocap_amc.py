@@ -167,3 +167,51 @@ def test_radians_header(samples, skel07, walk07, tmp_path):
     assert root.split()[4] == f"{np.deg2rad(walk07.values[0, 3]):.9f}".rstrip("0")
     back = read_amc(out, skel07)
     np.testing.assert_allclose(back.values, walk07.values[:4], atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "numbers, lineno, words",
+    [
+        ((1, 3, 2), 34, "frame number 3 follows frame 1: frame 2 missing"),
+        ((1, 5, 6), 34, "frame number 5 follows frame 1: frames 2-4 missing"),
+        ((1, 2, 2), 64, "frame number 2 appears twice (first at line 34)"),
+        ((2, 3, 1), 64, "frame number 1 is out of order (it follows frame 3)"),
+    ],
+)
+def test_frame_numbers_must_be_consecutive(samples, skel07, numbers, lineno, words):
+    lines = _sample_text(samples).split("\n")
+    for k, n in enumerate(numbers):
+        assert lines[3 + 30 * k] == str(k + 1)
+        lines[3 + 30 * k] = str(n)
+    with pytest.raises(InputError) as info:
+        parse_amc("\n".join(lines), skel07, name="x.amc")
+    assert str(info.value).startswith(f"x.amc line {lineno}: {words}"), str(info.value)
+
+
+def test_frames_may_start_at_any_number(samples, skel07):
+    lines = _sample_text(samples).split("\n")
+    for k in range(3):
+        lines[3 + 30 * k] = str(k + 10)
+    m = parse_amc("\n".join(lines), skel07)
+    np.testing.assert_array_equal(m.frame_numbers, [10, 11, 12])
+    assert np.array_equal(m.with_values(np.vstack([m.values, m.values[:1]])).frame_numbers, [10, 11, 12, 13])
+
+
+def test_verbatim_frames_written_back_as_read(samples, skel07, tmp_path):
+    """Unchanged frames are written from the text they were read from; changed ones are formatted."""
+    text = _sample_text(samples)
+    m = parse_amc(text, skel07)
+    vals = m.values.copy()
+    vals[2, 0] += 1.0
+    out = m.with_values(np.vstack([vals, vals[-1:]]), keep=3)
+    assert len(out.verbatim) == 2  # frame 3 changed: formatted from the values
+    write_amc(tmp_path / "o.amc", out)
+    lines = (tmp_path / "o.amc").read_text().split("\n")
+    src = text.split("\n")
+    assert lines[:63] == src[:63]  # header and frames 1-2, byte for byte (e.g. '-2.43511e-015')
+    assert lines[63] == "3" and lines[64].split()[1] == f"{m.values[2, 0] + 1:.6f}".rstrip("0")
+    # a frame whose values were changed in place after reading is formatted, not copied
+    m2 = parse_amc(text, skel07)
+    m2.values[0, 0] = 99.0
+    write_amc(tmp_path / "p.amc", m2)
+    assert (tmp_path / "p.amc").read_text().split("\n")[4].startswith("root 99 ")

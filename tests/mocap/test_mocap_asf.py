@@ -151,6 +151,10 @@ def test_bone_lookup_error(skel07):
         ("  end\n  begin\n     id 2", "  begin\n     id 2", 27, "missing 'end'"),
         ("   axis XYZ\n", "   axis XYQ\n", 14, "root axis"),
         ("(-10 10)", "(10 -10)", 25, "lower bound above"),
+        ("length 2\n", "length -2\n", 22, "bone length -2 is negative"),
+        ("length 2\n", "length nan\n", 22, "length 'nan' is not a finite number"),
+        ("direction 1 0 0", "direction 1 NaN 0", 31, "direction 'NaN' is not a finite number"),
+        ("(-10 10)", "(nan 10)", 25, "limit 'nan' is not a finite number"),
     ],
 )
 def test_malformed_asf(old, new, line, words):
@@ -168,3 +172,9 @@ def test_malformed_asf(old, new, line, words):
 def test_missing_file(tmp_path):
     with pytest.raises(InputError, match="nothere.asf"):
         read_asf(tmp_path / "nothere.asf")
+
+
+def test_infinite_limits_are_accepted():
+    text = TINY.replace("(-10 10)", "(-inf inf)")
+    skel = parse_asf(text, name="inf.asf")
+    assert np.isinf(skel.channel_limits()).any()

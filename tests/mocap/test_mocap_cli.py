@@ -234,3 +234,63 @@ def test_cli_defaults_match_the_pipeline():
     for key, value in MOCAP_MODEL.items():
         assert getattr(MOCAP_PARAMS, key) == value, key
     assert MOCAP_PARAMS.standardize == MOCAP_STANDARDIZE
+    from chaosynth.cli.mocap import command
+    from chaosynth.mocap.pipeline import DEFAULT_LIMITS
+
+    assert next(p for p in command.params if p.name == "limits").default == DEFAULT_LIMITS
+
+
+def _frame_blocks(path):
+    """Frame number -> the tokens of its bone lines, as written in the file."""
+    blocks, cur = {}, None
+    for line in path.read_text().replace("\r\n", "\n").split("\n"):
+        s = line.strip()
+        if s.isdigit():
+            cur = blocks.setdefault(int(s), [])
+        elif cur is not None and s and not s.startswith("#"):
+            cur.append(s.split())
+    return blocks
+
+
+@pytest.mark.parametrize("trial", ["02_01", "07_01", "07_02", "07_09"])
+def test_recording_is_kept_verbatim_on_every_shared_walk(runner, shared_data, tmp_path, trial):
+    """Default limits: the output's first T frames are the input's numbers, as written (same decimals)."""
+    src = shared_data / "cmu-mocap-asf-amc"
+    amc = src / f"{trial}.amc"
+    out = tmp_path / "o.amc"
+    r = _run(runner, amc, "--asf", src / f"{trial[:2]}.asf", "--frames", "700", "-o", out, "-q")
+    assert r.exit_code == 0, r.output
+    a, b = _frame_blocks(amc), _frame_blocks(out)
+    assert len(b) == 700 and sorted(b) == list(range(1, 701))
+    for n, tokens in a.items():
+        assert b[n] == tokens, (trial, n)
+    assert len(a) < 700 and b[len(a) + 1] != a[len(a)]
+
+
+def test_asf_limits_change_the_recording(runner, walk_dir, tmp_path):
+    out = tmp_path / "o.amc"
+    r = _run(runner, walk_dir / "07_01.amc", "--frames", "330", "-o", out, "-q", "--limits", "asf")
+    assert r.exit_code == 0, r.output
+    a, b = _frame_blocks(walk_dir / "07_01.amc"), _frame_blocks(out)
+    assert sum(a[n] != b[n] for n in a) > 100  # clamped: documented as "clamps the recording too"
+
+
+def test_motionless_amc_says_no_channel_moves(runner, walk_dir):
+    p = walk_dir / "07_01.amc"
+    lines = p.read_text().split("\n")
+    first = lines[3:33]
+    p.write_text("\n".join(lines[:3] + [ln if k else str(f + 1) for f in range(80)
+                                         for k, ln in enumerate(first)]) + "\n")  # fmt: skip
+    line = _error_line(_run(runner, p, "--frames", "100", "-q"))
+    assert "no channel moves" in line, line
+    assert not (walk_dir / "07_01.synth.amc").exists()
+
+
+def test_nan_in_asf_is_reported_at_reading(runner, walk_dir):
+    p = walk_dir / "07.asf"
+    lines = p.read_text().split("\n")
+    idx = next(i for i, ln in enumerate(lines) if ln.strip().startswith("direction"))
+    lines[idx] = "     direction 0 nan 0"
+    p.write_text("\n".join(lines))
+    line = _error_line(_run(runner, walk_dir / "07_01.amc", "--frames", "400"))
+    assert line.startswith(f"Error: 07.asf line {idx + 1}: direction 'nan' is not a finite number"), line

@@ -31,11 +31,12 @@ def long07(skel07, walk07):
 
 
 @pytest.fixture(scope="module")
-def report07(skel07, walk07, long07):
+def report07(skel07, walk07):
+    """``--limits asf``: every frame, the recording included, clamped to the ASF limits."""
     from chaosynth.mocap.pipeline import MOCAP_DETREND
 
-    return long_synthesis_report(skel07, walk07.values, long07[0], fps=walk07.fps, detrend=MOCAP_DETREND,
-                                 clamped=True)
+    out, _ = synthesize_motion(walk07, 3 * walk07.n_frames, limits="asf")
+    return long_synthesis_report(skel07, walk07.values, out, fps=walk07.fps, detrend=MOCAP_DETREND, clamped=True)
 
 
 def test_output_starts_with_the_input_and_has_the_length(walk07, long07):
@@ -43,10 +44,18 @@ def test_output_starts_with_the_input_and_has_the_length(walk07, long07):
     t = walk07.n_frames
     assert out.shape == (3 * t, walk07.values.shape[1])
     assert stats["frames_synthesised"] == 2 * t and stats["start"] == t - 1
-    # Copied frames are the input, clamped to the ASF limits (the recording exceeds them at the
-    # wrists, thumbs, neck and hips); the channels that respect their limits are untouched.
+    # Default limits ("observed"): the copied frames are the recording, bit for bit.
+    assert stats["limits"] == "observed" and np.array_equal(out[:t], walk07.values)
+
+
+def test_asf_limits_clamp_the_recording_too(walk07):
+    out, stats = synthesize_motion(walk07, 400, limits="asf")
+    t = walk07.n_frames
+    # The recording exceeds its ASF limits at the wrists, thumbs, neck and hips; those values are
+    # clamped, the channels that respect their limits are untouched.
     same = np.all(np.isclose(out[:t], clamp_to_limits(walk07.skeleton, walk07.values)), axis=0)
-    assert same.sum() >= 50
+    assert same.sum() >= 50 and stats["input_values_clamped"] > 100
+    assert not np.array_equal(out[:t], walk07.values)
     assert stats["channels_embedded"] + len(stats["channels_carried"]) == stats["series_channels"] + len(
         stats["channels_carried"]
     )
@@ -54,7 +63,7 @@ def test_output_starts_with_the_input_and_has_the_length(walk07, long07):
 
 
 def test_long_synthesis_of_the_bundled_walk(report07):
-    """Default (ASF limits enforced on every frame, root shifted to keep planted feet)."""
+    """``--limits asf`` (ASF limits enforced on every frame, root shifted to keep planted feet)."""
     r = report07
     assert r["passed"]["limits"], r["limit_violation"]
     assert r["passed"]["bone_lengths"], r["bone_length_range_mm"]
