@@ -69,12 +69,12 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @click.option("--asf", type=click.Path(dir_okay=False), default=None,
               help="Skeleton. Default: beside INPUT, same stem or the CMU subject prefix (07_01.amc -> 07.asf).")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Output AMC (CSV with --positions). Default: <stem>.synth.amc next to INPUT.")
+              help="Output AMC (BVH for a BVH input, CSV with --positions). Default: <stem>.synth.amc (.bvh) next to INPUT.")
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True,
               help="Total length of the output in frames (the input frames 0..START included).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Last input frame kept (default: the last).")
 @click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=120.0, show_default=True,
-              help="Frame rate of the motion (AMC files do not store it; CMU is 120).")
+              help="Frame rate of an AMC motion (AMC files do not store it; CMU is 120). A BVH has its Frame Time.")
 @click.option("--bvh", type=click.Path(dir_okay=False), default=None, help="Also write the result as BVH.")
 @click.option("--render", type=click.Path(), default=None,
               help="Also draw a stick-figure video (.mp4, .gif, .avi, .mkv or a PNG folder).")
@@ -103,9 +103,12 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @json_option
 def command(input, asf, output, frames, start, fps, bvh, render, render_fps, size, positions, reference_joint,
             limits, standardize, scheduler, held_out, quiet, force, as_json, **kw):
-    """Extend the motion INPUT.amc to FRAMES frames.
+    """Extend the motion INPUT (.amc or .bvh) to FRAMES frames.
 
-    The output starts with the input frames 0..START and continues them.  All
+    The output starts with the input frames 0..START, as recorded, and
+    continues them.  A BVH input carries its own skeleton and frame rate and
+    is written back as BVH in its own layout (hierarchy, names, offsets,
+    channel order, Frame Time, number format).  All
     moving channels are embedded together (a time-aligned multivariate delay
     embedding; --univariate embeds each alone).  Root translation is modelled
     as ground velocity in the heading frame and integrated back, angles are
@@ -128,8 +131,118 @@ def command(input, asf, output, frames, start, fps, bvh, render, render_fps, siz
         raise InputError("missing INPUT.amc (or --positions FILE.csv)")
     if reference_joint is not None:
         raise InputError("--reference-joint applies to --positions input only")
+    if Path(input).suffix.lower() == ".bvh":
+        ctx = click.get_current_context()
+        for flag, name, val in (("--asf", "asf", asf), ("--bvh", "bvh", bvh), ("--fps", "fps", None)):
+            given = val is not None or ctx.get_parameter_source(name) == click.core.ParameterSource.COMMANDLINE
+            if given:
+                why = {"--asf": "the skeleton comes from the BVH hierarchy",
+                       "--bvh": "the output (-o) is BVH already",
+                       "--fps": "the frame rate comes from the BVH Frame Time"}[flag]  # fmt: skip
+                raise InputError(f"{flag} does not apply to a BVH input: {why}")
+        if limits == "asf":
+            raise InputError("--limits asf: a BVH file has no joint limits (use observed or none)")
+        return _bvh_input(Path(input), output, frames, start, render, render_fps, size, limits, held_out, params,
+                          quiet, force, as_json, t0, scheduler)
     return _amc(Path(input), asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out,
                 params, quiet, force, as_json, t0, scheduler)
+
+
+def _check_length(name, t, start, frames):
+    from chaosynth.mocap.pipeline import MIN_FRAMES
+
+    if t < MIN_FRAMES:
+        raise InputError(f"{name}: {t} frame(s); at least {MIN_FRAMES} are needed to model the motion")
+    s = t - 1 if start is None else start
+    if s >= t:
+        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {name}")
+    if frames < s + 2:
+        raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    return s
+
+
+def _bvh_input(inp, output, frames, start, render, render_fps, size, limits, held_out, params, quiet, force,
+               as_json, t0, scheduler=None):
+    from chaosynth.io.atomic import check_output
+
+    if not inp.is_file():
+        raise InputError(f"{inp}: no such file")
+    out = Path(output) if output else default_output(inp, ".bvh")
+    if out.suffix.lower() != ".bvh":
+        raise InputError(f"output {out}: use the .bvh extension for a BVH input (--render writes video)")
+    targets = [check_output(out, force=force, inputs=[inp])]
+    wh = None
+    if render is not None:
+        from chaosynth.io.video import output_kind
+
+        targets.append(check_output(render, force=force, inputs=[inp]))
+        output_kind(render)
+        wh = _parse_size(size)
+    resolved = [p.resolve() for p in targets]
+    if len(set(resolved)) != len(resolved):
+        raise InputError("the outputs (-o, --render) must be different files")
+
+    from chaosynth.mocap.bvh import read_bvh, write_bvh_like
+    from chaosynth.mocap.bvhmotion import bvh_skeleton, synthesize_bvh
+    from chaosynth.mocap.pipeline import MOCAP_DETREND, MOCAP_MODEL_OPTIONS
+
+    bvh = read_bvh(inp)
+    model = bvh_skeleton(bvh)
+    skeleton = model.skeleton
+    t = len(bvh.motion)
+    s = _check_length(inp.name, t, start, frames)
+    fps = bvh.fps
+    info(f"{inp.name}: {t} frames at {fps:g} fps, {len(bvh.names)} joints, {bvh.motion.shape[1]} channels "
+         f"(unit taken as {model.unit}); synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
+    t_read = time.perf_counter()
+    motion, values, stats = _remote(scheduler, synthesize_bvh, model, frames, params=params, start=s, limits=limits,
+                                    model_options=MOCAP_MODEL_OPTIONS,
+                                    on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
+    t_synth = time.perf_counter()
+    write_bvh_like(out, bvh, motion, keep=s + 1)
+    written = {"bvh": str(out)}
+    if render is not None:
+        written["render"] = str(render)
+        written["render_frames"] = _render(render, skeleton, values, fps, render_fps, wh, quiet)
+    t_write = time.perf_counter()
+    source = model.values()
+    _report(inp, None, written, fps, stats, skeleton, source, values, s, frames, False, None, held_out, params,
+            MOCAP_DETREND, MOCAP_MODEL_OPTIONS, quiet, as_json, (t0, t_read, t_synth, t_write))
+
+
+def _report(inp, skel_path, written, fps, stats, skeleton, source, values, s, frames, clamped, limits_array, held_out,
+            params, detrend, model_options, quiet, as_json, times):
+    from chaosynth.mocap.quality import held_out_errors, long_synthesis_report
+
+    t0, t_read, t_synth, t_write = times
+    quality = None
+    if frames - s - 1 >= 8:
+        quality = long_synthesis_report(skeleton, source, values, fps=fps, start=s, detrend=detrend, clamped=clamped,
+                                        limits=limits_array)  # fmt: skip
+    held = None
+    if held_out:
+        held = held_out_errors(skeleton, source, params=params, fps=fps, detrend=detrend, model_options=model_options)
+    t_end = time.perf_counter()
+    stats.pop("per_channel", None)
+    summary = {
+        "input": str(inp), **({"skeleton": str(skel_path)} if skel_path is not None else {}), "outputs": written,
+        "fps": fps, **stats,
+        "quality": quality, **({"held_out": held} if held is not None else {}),
+        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
+                   "write": round(t_write - t_synth, 3), "quality": round(t_end - t_write, 3),
+                   "total": round(t_end - t0, 3)},
+    }  # fmt: skip
+    if as_json:
+        emit_json(_plain(summary))
+    elif not quiet:
+        info(f"wrote {', '.join(v for k, v in written.items() if k != 'render_frames')}: {frames} frames "
+             f"({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s", quiet)  # fmt: skip
+        if quality is not None:
+            failed = [k for k, ok in quality["passed"].items() if not ok]
+            info(f"  gait period {quality['gait_period_synth_s']:.3f} s "
+                 f"(source {quality['gait_period_source_s']:.3f}), "
+                 f"speed {quality['forward_speed_synth']:.2f} m/s (source {quality['forward_speed_source']:.2f}), "
+                 f"checks {'all passed' if not failed else 'failed: ' + ', '.join(failed)}", quiet)  # fmt: skip
 
 
 def _parse_size(size: str) -> tuple[int, int]:
@@ -154,8 +267,6 @@ def _remote(scheduler, fn, /, *args, **kwargs):
 
 def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out, params, quiet, force,
          as_json, t0, scheduler=None):
-    import numpy as np
-
     from chaosynth.io.atomic import check_output
 
     if not inp.is_file():
@@ -185,18 +296,12 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
 
     from chaosynth.mocap.amc import read_amc, write_amc
     from chaosynth.mocap.asf import read_asf
-    from chaosynth.mocap.pipeline import MIN_FRAMES, MOCAP_DETREND, MOCAP_MODEL_OPTIONS, synthesize_motion
+    from chaosynth.mocap.pipeline import MOCAP_DETREND, MOCAP_MODEL_OPTIONS, synthesize_motion
 
     skeleton = read_asf(skel_path)
     motion = read_amc(inp, skeleton, fps=fps)
     t = motion.n_frames
-    if t < MIN_FRAMES:
-        raise InputError(f"{inp.name}: {t} frame(s); at least {MIN_FRAMES} are needed to model the motion")
-    s = t - 1 if start is None else start
-    if s >= t:
-        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
-    if frames < s + 2:
-        raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    s = _check_length(inp.name, t, start, frames)
     info(f"{inp.name}: {t} frames, {skeleton.n_channels} channels ({skel_path.name}); "
          f"synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
     t_read = time.perf_counter()
@@ -217,42 +322,11 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
         written["render"] = str(render)
         written["render_frames"] = n_video
     t_write = time.perf_counter()
+    from chaosynth.mocap.pipeline import observed_limits
 
-    from chaosynth.mocap.quality import held_out_errors, long_synthesis_report
-
-    quality = None
-    if frames - s - 1 >= 8:
-        from chaosynth.mocap.pipeline import observed_limits
-
-        quality = long_synthesis_report(skeleton, motion.values, values, fps=fps, start=s, detrend=MOCAP_DETREND,
-                                        clamped=limits == "asf",
-                                        limits=observed_limits(skeleton, motion.values) if limits == "observed"
-                                        else None)  # fmt: skip
-    held = None
-    if held_out:
-        held = held_out_errors(skeleton, motion.values, params=params, fps=fps, detrend=MOCAP_DETREND,
-                               model_options=MOCAP_MODEL_OPTIONS)  # fmt: skip
-    t_end = time.perf_counter()
-    stats.pop("per_channel", None)
-    summary = {
-        "input": str(inp), "skeleton": str(skel_path), "outputs": written, "fps": fps,
-        **stats,
-        "quality": quality, **({"held_out": held} if held is not None else {}),
-        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
-                   "write": round(t_write - t_synth, 3), "quality": round(t_end - t_write, 3),
-                   "total": round(t_end - t0, 3)},
-    }  # fmt: skip
-    if as_json:
-        emit_json(_plain(summary))
-    elif not quiet:
-        info(f"wrote {', '.join(v for k, v in written.items() if k != 'render_frames')}: {frames} frames "
-             f"({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s", quiet)  # fmt: skip
-        if quality is not None:
-            failed = [k for k, ok in quality["passed"].items() if not ok]
-            info(f"  gait period {quality['gait_period_synth_s']:.3f} s "
-                 f"(source {quality['gait_period_source_s']:.3f}), "
-                 f"speed {quality['forward_speed_synth']:.2f} m/s (source {quality['forward_speed_source']:.2f}), "
-                 f"checks {'all passed' if not failed else 'failed: ' + ', '.join(failed)}", quiet)  # fmt: skip
+    lim = observed_limits(skeleton, motion.values) if limits == "observed" else None
+    _report(inp, skel_path, written, fps, stats, skeleton, motion.values, values, s, frames, limits == "asf", lim,
+            held_out, params, MOCAP_DETREND, MOCAP_MODEL_OPTIONS, quiet, as_json, (t0, t_read, t_synth, t_write))
 
 
 def _render(path, skeleton, values, fps, render_fps, size, quiet) -> int:

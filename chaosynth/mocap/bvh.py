@@ -19,6 +19,7 @@ Angles in degrees; each channel is unwrapped over time so curves have no
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,6 +56,9 @@ class BVH:
         All channels of all joints, in file order.
     frame_time : float
         Seconds per frame.
+    text : BVHText, optional
+        The file's own text (set by :func:`read_bvh`), for writing a motion
+        back in the same layout (:func:`write_bvh_like`).
     """
 
     names: list
@@ -64,6 +68,7 @@ class BVH:
     end_sites: list
     motion: np.ndarray
     frame_time: float
+    text: "BVHText | None" = None
 
     @property
     def fps(self) -> float:
@@ -179,8 +184,97 @@ def write_bvh(
             fh.write("\n".join(lines) + "\n")
 
 
+@dataclass
+class BVHText:
+    """Layout of a BVH file as read, so that a motion can be written back the same way.
+
+    Attributes
+    ----------
+    name : str
+        File name (for messages).
+    head : list of str
+        Every line up to and including ``Frame Time:``, verbatim.
+    frames_line : int
+        Index in ``head`` of the ``Frames:`` line.
+    rows : list of str
+        The motion lines, verbatim (blank lines left out).
+    row_lines : list of int
+        Their line numbers in the file.
+    newline : str
+        ``'\\r\\n'`` or ``'\\n'``.
+    number : NumberFormat
+    """
+
+    name: str
+    head: list
+    frames_line: int
+    rows: list
+    row_lines: list
+    newline: str
+    number: "NumberFormat"
+
+
+@dataclass(frozen=True)
+class NumberFormat:
+    """How a BVH file writes its motion numbers.
+
+    Attributes
+    ----------
+    decimals : int
+        Digits after the point.
+    fixed : bool
+        Every number has exactly ``decimals`` digits (``'%.6f'``); else trailing zeros are trimmed.
+    sep : str
+        Between numbers (a space or a tab).
+    prefix, suffix : str
+        Leading and trailing whitespace of a motion line.
+    """
+
+    decimals: int = 6
+    fixed: bool = False
+    sep: str = " "
+    prefix: str = ""
+    suffix: str = ""
+
+    def row(self, values) -> str:
+        if self.fixed:
+            parts = [f"{x:.{self.decimals}f}" for x in values]
+        else:
+            parts = [format_number(x, self.decimals) for x in values]
+        return self.prefix + self.sep.join(parts) + self.suffix
+
+
+def number_format(rows: list[str]) -> NumberFormat:
+    """The :class:`NumberFormat` of motion lines (the first 200 are looked at)."""
+    sample = rows[:200]
+    if not sample:
+        return NumberFormat()
+    first = sample[0]
+    body = first.strip()
+    prefix = first[: len(first) - len(first.lstrip())]
+    suffix = first[len(first.rstrip()) :]
+    sep = "\t" if "\t" in body and " " not in body else " "
+    decs = set()
+    for row in sample:
+        for tok in row.split():
+            if "e" in tok or "E" in tok:
+                decs.add(-1)
+            else:
+                decs.add(len(tok.split(".", 1)[1]) if "." in tok else 0)
+    plain = {d for d in decs if d >= 0}
+    decimals = max(plain) if plain else 6
+    fixed = decs == {decimals}
+    if -1 in decs:
+        decimals = max(decimals, 6)
+    return NumberFormat(decimals, fixed, sep, prefix, suffix)
+
+
 def read_bvh(path: str | os.PathLike) -> BVH:
     """Read a BVH file (hierarchy and motion).
+
+    Accepts any layout of whitespace (spaces, tabs), LF, CRLF or CR line
+    endings, any channel order, position channels on any joint and ``End
+    Site`` blocks.  The file's text is kept in ``BVH.text``.
 
     Returns
     -------
@@ -189,10 +283,19 @@ def read_bvh(path: str | os.PathLike) -> BVH:
     Raises
     ------
     InputError
-        Malformed file; the message names the file and line.
+        Malformed file (a motion line whose count of values differs from the
+        channels of the hierarchy, no ``MOTION``, ``Frames: 0``, an unknown
+        channel name, a non-number or non-finite value ...); the message
+        names the file and line.
     """
     name, lines = read_lines(path)
-    tokens = [(t, i) for i, line in enumerate(lines, 1) for t in line.replace("{", " { ").replace("}", " } ").split()]
+    with open(path, "rb") as fh:
+        raw = fh.read(1 << 16)
+    newline = "\r\n" if b"\r\n" in raw else "\n"
+    motion_at = next((i for i, ln in enumerate(lines) if ln.strip().upper() == "MOTION"), len(lines) - 3)
+    head_end = min(len(lines), motion_at + 3)
+    tokens = [(t, i) for i, line in enumerate(lines[:head_end], 1)
+              for t in line.replace("{", " { ").replace("}", " } ").split()]  # fmt: skip
     pos = 0
 
     def take(literal=None, what=None):
@@ -231,7 +334,10 @@ def read_bvh(path: str | os.PathLike) -> BVH:
         for _ in range(int(cnt_tok)):
             ch, ln = take(what="channel name")
             if ch not in _CHANNELS:
-                raise fail(name, ln, f"unknown channel {ch!r}")
+                raise fail(name, ln, f"unknown channel {ch!r} of joint {jname!r} (expected one of "
+                                     f"{', '.join(_CHANNELS)})")  # fmt: skip
+            if ch in chs:
+                raise fail(name, ln, f"channel {ch!r} appears twice in joint {jname!r}")
             chs.append(ch)
         channels.append(tuple(chs))
         while True:
@@ -256,12 +362,19 @@ def read_bvh(path: str | os.PathLike) -> BVH:
         joint(-1)
     if not names:
         raise fail(name, tokens[pos][1] if pos < len(tokens) else len(lines), "no ROOT joint")
+    if pos < len(tokens) and tokens[pos][0].upper() != "MOTION":
+        tok, ln = tokens[pos]
+        raise fail(name, ln, f"expected 'MOTION' after the hierarchy, found {tok!r}")
+    if pos >= len(tokens):
+        raise fail(name, len(lines), "no MOTION section after the hierarchy")
     _, ln = take("MOTION")
-    take("Frames:")
+    tok, frames_ln = take("Frames:")
     tok, ln = take(what="frame count")
     if not tok.isdigit():
         raise fail(name, ln, f"frame count {tok!r} is not an integer")
     n_frames = int(tok)
+    if n_frames == 0:
+        raise fail(name, ln, "Frames: 0 -- the file has no motion")
     take("Frame")
     take("Time:")
     tok, ln = take(what="frame time")
@@ -269,23 +382,74 @@ def read_bvh(path: str | os.PathLike) -> BVH:
     if not frame_time > 0:
         raise fail(name, ln, f"frame time must be positive, got {tok}")
     n_ch = sum(len(c) for c in channels)
-    rows = []
+    rows, texts, row_lines = [], [], []
     for i in range(ln, len(lines)):
         text = lines[i].strip()
         if not text:
             continue
         parts = text.split()
         if len(parts) != n_ch:
-            raise fail(name, i + 1, f"motion line has {len(parts)} values, expected {n_ch}")
+            raise fail(name, i + 1, f"motion line has {len(parts)} values, expected {n_ch} "
+                                    f"(the channels of the hierarchy)")  # fmt: skip
         try:
-            rows.append([float(p) for p in parts])
+            vals = [float(p) for p in parts]
         except ValueError:
             bad = next(p for p in parts if not _isnum(p))
             raise fail(name, i + 1, f"value {bad!r} is not a number") from None
+        total = sum(vals)
+        if total - total != 0.0:
+            raise fail(name, i + 1, "a NaN or infinite value")
+        rows.append(vals)
+        texts.append(lines[i])
+        row_lines.append(i + 1)
     if len(rows) != n_frames:
         raise fail(name, len(lines), f"file declares {n_frames} frames but has {len(rows)}")
+    head = lines[:ln]
+    text = BVHText(name, head, frames_ln - 1, texts, row_lines, newline, number_format(texts))
     return BVH(names, np.array(parents), np.array(offsets, dtype=float).reshape(-1, 3), channels, ends,
-               np.array(rows, dtype=float).reshape(n_frames, n_ch), frame_time)  # fmt: skip
+               np.array(rows, dtype=float).reshape(n_frames, n_ch), frame_time, text)  # fmt: skip
+
+
+def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion, *, keep: int | None = None) -> None:
+    """Write ``motion`` in the layout of the file ``bvh`` was read from, atomically.
+
+    The hierarchy and ``Frame Time`` lines are copied verbatim, ``Frames:``
+    gets the new count, the leading rows of ``motion`` that still equal the
+    file's (at most ``keep``, default all) are copied as written, and the
+    others are formatted like the file's numbers (:class:`NumberFormat`),
+    with its line ending.
+
+    Parameters
+    ----------
+    path : str or PathLike
+    bvh : BVH
+        From :func:`read_bvh` (``bvh.text`` set).
+    motion : np.ndarray [shape=(T, N)]
+        Channel values in file order.
+    keep : int, optional
+    """
+    if bvh.text is None:
+        raise ParameterError("bvh: has no text layout (read it with read_bvh)")
+    m = np.asarray(motion, dtype=np.float64)
+    if m.ndim != 2 or m.shape[1] != bvh.motion.shape[1] or len(m) < 1:
+        raise ParameterError(f"motion: expected shape (T, {bvh.motion.shape[1]}), got {m.shape}")
+    if not np.all(np.isfinite(m)):
+        raise ParameterError("motion: contains NaN or infinite values")
+    tx = bvh.text
+    head = list(tx.head)
+    fl = head[tx.frames_line]
+    head[tx.frames_line] = re.sub(r"(Frames:\s*)\d+", lambda g: f"{g.group(1)}{len(m)}", fl, count=1, flags=re.I)
+    n_keep = min(len(m), len(tx.rows), len(m) if keep is None else int(keep))
+    out = head
+    for t in range(len(m)):
+        if t < n_keep and np.array_equal(m[t], bvh.motion[t]):
+            out.append(tx.rows[t])
+        else:
+            n_keep = min(n_keep, t)
+            out.append(tx.number.row(m[t].tolist()))
+    with atomic_path(path) as tmp:
+        with open(tmp, "w", encoding="utf-8", newline="") as fh:
+            fh.write(tx.newline.join(out) + tx.newline)
 
 
 def _isnum(t: str) -> bool:

@@ -10,8 +10,65 @@ from numpy.lib.stride_tricks import sliding_window_view
 from chaosynth.errors import ParameterError
 from chaosynth.validation import positive_float
 
-#: Joints forming each foot (ankle, ball, toe tip): left, right.
+#: Joints forming each foot (ankle, ball, toe tip) of a CMU skeleton: left, right (:func:`find_feet` finds them).
 FEET = (("ltibia", "lfoot", "ltoes"), ("rtibia", "rfoot", "rtoes"))
+
+
+def find_feet(skeleton) -> tuple[tuple[tuple[str, str, str], ...], tuple[str, ...]]:
+    """The feet of any skeleton, from its hierarchy: the lowest end effectors in the rest pose.
+
+    The lowest leaf joint (all channels zero) is one toe tip; the other is the
+    lowest leaf at least 5% of the skeleton's height away from it.  Each foot
+    is its toe tip and the next two joints up the chain at distinct rest
+    positions (zero-length bones skipped): ball and ankle.  The foot with the
+    larger rest X comes first (left in CMU skeletons).
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+
+    Returns
+    -------
+    feet : tuple of (ankle, ball, toe) names
+        For :func:`foot_heights`; ``FEET`` for a CMU skeleton.
+    balls : tuple of str
+        For :func:`foot_skating`; ``('lfoot', 'rfoot')`` for a CMU skeleton.
+
+    Raises
+    ------
+    ParameterError
+        Fewer than two leaf chains of three distinct joints.
+    """
+    from chaosynth.mocap.skeleton import forward_kinematics, joint_names, parent_indices
+
+    names = joint_names(skeleton)
+    par = parent_indices(skeleton)
+    rest = forward_kinematics(skeleton, np.zeros(skeleton.n_channels))
+    height = float(np.ptp(rest[:, 1])) or 1.0
+    has_child = np.zeros(len(names), bool)
+    has_child[par[par >= 0]] = True
+
+    def chain(j):
+        out = [j]
+        while len(out) < 3:
+            p = int(par[out[-1]]) if out[-1] >= 0 else -1
+            while p >= 0 and np.linalg.norm(rest[p] - rest[out[-1]]) < 1e-9 * max(height, 1.0):
+                p = int(par[p])
+            if p < 0:
+                return None
+            out.append(p)
+        return out
+
+    leaves = [j for j in np.argsort(rest[:, 1], kind="stable") if not has_child[j] and chain(j)]
+    if len(leaves) < 2:
+        raise ParameterError(f"skeleton {skeleton.source}: cannot find two feet (leaf chains of three joints)")
+    a = leaves[0]
+    far = [j for j in leaves[1:] if np.linalg.norm(rest[j] - rest[a]) > 0.05 * height]
+    if not far:
+        raise ParameterError(f"skeleton {skeleton.source}: cannot find two feet apart in the rest pose")
+    pair = sorted([chain(a), chain(far[0])], key=lambda c: -rest[c[0], 0])
+    feet = tuple(tuple(names[j] for j in reversed(c)) for c in pair)
+    return feet, tuple(f[1] for f in feet)
 
 
 def _positions(positions) -> np.ndarray:

@@ -161,7 +161,7 @@ def clamp_to(skeleton: Skeleton, values, limits: np.ndarray) -> np.ndarray:
 
 
 def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, softness: float = 0.01,
-                  leak: float = 0.6, fps: float = 120.0, feet=("lfoot", "rfoot")) -> tuple[np.ndarray, float]:
+                  leak: float = 0.6, fps: float = 120.0, feet=None) -> tuple[np.ndarray, float]:
     """Move the root so that clamping joint limits does not drag the supporting foot.
 
     Clamping a hip or an ankle to its ASF limits while that leg is on the
@@ -188,9 +188,10 @@ def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, s
     leak : float
         Seconds; time constant of the return of the shift to zero.
     fps : float
-    feet : sequence of str
-        Joints whose position is kept (the balls of the feet); skeletons
-        without them (or without CMU-named feet) are returned unchanged.
+    feet : sequence of str, optional
+        Joints whose position is kept; default the balls of the feet of
+        :func:`~chaosynth.mocap.gait.find_feet` (skeletons without two feet
+        are returned unchanged).
 
     Returns
     -------
@@ -199,15 +200,20 @@ def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, s
     max_shift : float
         Largest root shift, metres.
     """
-    from chaosynth.mocap.gait import FEET, foot_heights
+    from chaosynth.mocap.gait import find_feet, foot_heights
     from chaosynth.mocap.skeleton import forward_kinematics, joint_names
 
     names = joint_names(skeleton)
-    if len(raw) < 2 or not all(f in names for f in feet) or not all(j in names for g in FEET for j in g):
+    try:
+        groups, balls = find_feet(skeleton)
+    except ParameterError:
+        return clamped, 0.0
+    feet = balls if feet is None else tuple(feet)
+    if len(raw) < 2 or not all(f in names for f in feet):
         return clamped, 0.0
     p_raw = forward_kinematics(skeleton, raw)
     p_cl = forward_kinematics(skeleton, clamped)
-    h = foot_heights(p_raw, names)  # (T, 2), left then right
+    h = foot_heights(p_raw, names, groups)  # (T, 2)
     w = np.exp(-(h - h.min(axis=1, keepdims=True)) / softness)
     w /= w.sum(axis=1, keepdims=True)
     idx = [names.index(f) for f in feet]

@@ -339,8 +339,12 @@ def long_synthesis_report(
     rep["bone_length_range_mm"] = float(np.ptp(lengths, axis=0).max() * 1000.0)
 
     wins = _windows(len(cont), width)
-    fh_s = foot_heights(ps, names)
-    fh_c = foot_heights(pc, names)
+    from chaosynth.mocap.gait import find_feet
+
+    feet, balls = find_feet(skeleton)
+    rep["feet"] = [list(f) for f in feet]
+    fh_s = foot_heights(ps, names, feet)
+    fh_c = foot_heights(pc, names, feet)
     per_s = stride_period(fh_s, fps)
     per_c = stride_period(fh_c, fps)
     per_w = [stride_period(fh_c[w], fps) for w in wins]
@@ -395,8 +399,8 @@ def long_synthesis_report(
     rep["channel_jump_ratio"] = float(cj.max())
     rep["channel_jump_channel"] = enc.series_names[int(cj.argmax())]
 
-    rep["skating_source"] = foot_skating(ps, names, fps)
-    rep["skating_synth"] = foot_skating(pc, names, fps)
+    rep["skating_source"] = foot_skating(ps, names, fps, feet=balls)
+    rep["skating_synth"] = foot_skating(pc, names, fps, feet=balls)
 
     rep["passed"] = {
         "limits": rep["limit_violation"] <= 1e-9,

@@ -12,11 +12,16 @@ one product:
   CMU viewer and ``amc_parser`` agree).  :func:`applied_rotation` builds that.
 
 Angles are in degrees.  Matrices act on column vectors: ``v_world = R @ v_local``.
+The conversions are those of :class:`scipy.spatial.transform.Rotation`
+(``from_euler`` / ``as_euler`` with upper-case, intrinsic axes).
 """
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
+from scipy.spatial.transform import Rotation
 
 from chaosynth.errors import ParameterError
 
@@ -83,6 +88,10 @@ def euler_to_matrix(angles_deg, axes: str) -> np.ndarray:
         raise ParameterError(
             f"angles_deg: last dimension must be {len(axes)} for axes {axes!r}, got shape {ang.shape}"
         )
+    if all(a != b for a, b in zip(axes, axes[1:])):
+        flat = ang.reshape(-1, len(axes))
+        mats = Rotation.from_euler(axes, flat, degrees=True).as_matrix()  # upper case: intrinsic, first outermost
+        return mats.reshape(ang.shape[:-1] + (3, 3))
     out = axis_rotation(axes[0], ang[..., 0])
     for k in range(1, len(axes)):
         out = out @ axis_rotation(axes[k], ang[..., k])
@@ -132,18 +141,13 @@ def matrix_to_euler(matrix, axes: str) -> np.ndarray:
     r = np.asarray(matrix, dtype=np.float64)
     if r.shape[-2:] != (3, 3):
         raise ParameterError(f"matrix: expected shape (..., 3, 3), got {r.shape}")
-    i, j, k = (_AXIS_INDEX[a] for a in axes)
-    s = 1.0 if (j - i) % 3 == 1 else -1.0  # +1 for cyclic (even) orders
-    sb = np.clip(s * r[..., i, k], -1.0, 1.0)
-    b = np.arcsin(sb)
-    a = np.arctan2(-s * r[..., j, k], r[..., k, k])
-    c = np.arctan2(-s * r[..., i, j], r[..., i, i])
-    lock = np.abs(sb) > 1.0 - 1e-12
-    if np.any(lock):
-        a = np.where(lock, np.arctan2(s * r[..., k, j], r[..., j, j]), a)
-        c = np.where(lock, 0.0, c)
-    out = np.rad2deg(np.stack([a, b, c], axis=-1))
-    return wrap_degrees(out)
+    flat = r.reshape(-1, 3, 3)
+    if len(flat) == 0:
+        return np.zeros(r.shape[:-2] + (3,))
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", UserWarning)  # scipy's "Gimbal lock detected": last angle set to 0
+        out = Rotation.from_matrix(flat).as_euler(axes, degrees=True)
+    return wrap_degrees(out.reshape(r.shape[:-2] + (3,)))
 
 
 def wrap_degrees(angles, centre=0.0) -> np.ndarray:

@@ -8,6 +8,9 @@ Conventions (CMU amc viewer, ``amc_parser``):
   ``dof`` (``rx ry rz``: ``M = Rz @ Ry @ Rx``);
 * global rotation ``L = L_parent @ C @ M @ C⁻¹``; bone end = parent end +
   length · ``L @ direction``;
+* translation dofs ``tx ty tz`` of a bone (not in CMU files; they carry the
+  position channels of BVH joints) move its end by ``L @ (tx, ty, tz)``:
+  end = parent end + ``L @ (length · direction + t)``;
 * root: translation ``root position + (TX, TY, TZ)``, rotation
   ``L_root = C_root @ R @ C_root⁻¹`` with ``R`` from ``RX RY RZ`` applied in
   the root ``axis`` order and ``C_root`` from the root ``orientation``.
@@ -104,20 +107,21 @@ def local_rotations(skeleton: Skeleton, values) -> dict[str, np.ndarray]:
     Raises
     ------
     ParameterError
-        A bone has translation or length dofs (``tx``, ``ty``, ``tz``, ``l``).
+        A bone has a length dof (``l``).
     """
     v, _ = _as_values(skeleton, values)
     slices = skeleton.channel_slices()
     out = {}
     eye = np.broadcast_to(np.eye(3), (len(v), 3, 3))
     for bone in skeleton.bones:
-        extra = [d for d in bone.dof if d not in ROTATION_DOFS]
-        if extra:
-            raise ParameterError(f"bone {bone.name!r}: dof {extra} not supported by forward kinematics")
-        if not bone.dof:
+        if "l" in bone.dof:
+            raise ParameterError(f"bone {bone.name!r}: dof 'l' not supported by forward kinematics")
+        rot = [k for k, d in enumerate(bone.dof) if d in ROTATION_DOFS]
+        if not rot:
             out[bone.name] = eye
             continue
-        m = applied_rotation(v[:, slices[bone.name]], "".join(d[1] for d in bone.dof))
+        cols = v[:, slices[bone.name]][:, rot]
+        m = applied_rotation(cols, "".join(bone.dof[k][1] for k in rot))
         c = applied_rotation(bone.axis, bone.axis_order)
         out[bone.name] = c @ m @ c.T
     return out
@@ -164,6 +168,7 @@ def global_rotations(skeleton: Skeleton, values) -> np.ndarray:
 def _global(skeleton: Skeleton, v: np.ndarray):
     trans, root_rot = root_transform(skeleton, v)
     local = local_rotations(skeleton, v)
+    slices = skeleton.channel_slices()
     pos = {ROOT: trans}
     rot = {ROOT: root_rot}
     for name in skeleton.topological_order():
@@ -171,7 +176,16 @@ def _global(skeleton: Skeleton, v: np.ndarray):
         parent = skeleton.hierarchy[name]
         g = rot[parent] @ local[name]
         rot[name] = g
-        pos[name] = pos[parent] + bone.length * (g @ np.asarray(bone.direction))
+        seg = bone.length * np.asarray(bone.direction)
+        moves = [k for k, d in enumerate(bone.dof) if d in ("tx", "ty", "tz")]
+        if moves:
+            t = np.zeros((len(v), 3))
+            cols = v[:, slices[name]]
+            for k in moves:
+                t[:, "xyz".index(bone.dof[k][1])] = cols[:, k]
+            pos[name] = pos[parent] + np.einsum("tij,tj->ti", g, seg[None, :] + t)
+        else:
+            pos[name] = pos[parent] + g @ seg
     return pos, rot
 
 
