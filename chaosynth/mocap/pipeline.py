@@ -65,6 +65,9 @@ MOCAP_DETREND = 1.5
 #: Settings for generic joint positions (same model).
 POSITIONS_PARAMS = MOCAP_PARAMS
 
+#: Gain of :func:`~chaosynth.mocap.cleanup.plant_feet` on the continuation (0: off).
+PLANT_GAIN = 0.0
+
 #: Fewest input frames accepted (the embedding needs a few cycles' worth of rows).
 MIN_FRAMES = 32
 
@@ -384,6 +387,26 @@ def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future
     return out
 
 
+def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend: bool = True,
+                    fps: float = 120.0) -> tuple[np.ndarray, int]:
+    """Iterate ``model`` from row ``start`` of ``series`` for ``steps`` rows; blend its loop seams.
+
+    Returns
+    -------
+    future : np.ndarray [shape=(steps, K)]
+    n_blended : int
+        Steps blended by :func:`~chaosynth.mocap.cleanup.blend_seams` (0 with ``blend=False``).
+    """
+    from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
+
+    future = model.forecast(steps, start=start)
+    if not blend:
+        return future, 0
+    full = np.vstack([series[: start + 1], future])
+    full, n = blend_seams(full, start, series, width=max(1, int(round(SEAM_SECONDS * fps))))
+    return full[start + 1 :], n
+
+
 def synthesize_motion(
     motion: Motion | np.ndarray,
     n_total: int,
@@ -393,6 +416,7 @@ def synthesize_motion(
     start: int | None = None,
     limits: str = DEFAULT_LIMITS,
     contacts: bool = True,
+    blend: bool = True,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
     fps: float | None = None,
@@ -425,8 +449,12 @@ def synthesize_motion(
         copied frames then differ from the input.  ``"none"``: nothing is
         clamped.
     contacts : bool
-        With ``limits="asf"``: shift the root so clamping does not drag the
-        supporting foot (:func:`keep_contacts`).
+        Shift the root of the continuation so the supporting foot does not
+        slide (:func:`~chaosynth.mocap.cleanup.plant_feet`); with
+        ``limits="asf"`` also so that clamping does not drag it
+        (:func:`keep_contacts`).
+    blend : bool
+        Blend the model's loop seams (:func:`~chaosynth.mocap.cleanup.blend_seams`).
     model_options : dict, optional
         Extra kernel arguments (e.g. ``max_span_fraction``), and ``loop`` (see
         :func:`fit_series`).  Default :data:`MOCAP_MODEL_OPTIONS`.
@@ -473,7 +501,7 @@ def synthesize_motion(
     t1 = time.perf_counter()
     stage("predicting")
     steps = n_total - start - 1
-    future = model.forecast(steps, start=start)
+    future, n_blended = forecast_series(model, series, start, steps, blend=blend, fps=fps)
     timings["forecast"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
@@ -492,6 +520,11 @@ def synthesize_motion(
             out, shift = keep_contacts(skeleton, raw, out, fps=fps)
     elif limits == "observed":
         out[start + 1 :] = clamp_to(skeleton, out[start + 1 :], observed_limits(skeleton, values))
+    plant_shift = 0.0
+    if contacts and PLANT_GAIN > 0:
+        from chaosynth.mocap.cleanup import plant_feet
+
+        out, plant_shift = plant_feet(skeleton, out, start, fps=fps, gain=PLANT_GAIN)
     timings["decode"] = time.perf_counter() - t2
 
     stats = {
@@ -506,6 +539,8 @@ def synthesize_motion(
         "limits": limits,
         "input_values_clamped": n_clamped,
         "contact_shift_max_m": round(shift, 4),
+        "planting_shift_max_m": round(plant_shift, 4),
+        "seam_steps_blended": int(n_blended),
         "levelled": levelled,
     }
     stats.update(_model_stats(model, enc.series_names))

@@ -31,7 +31,9 @@ from chaosynth.errors import ParameterError
 from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
-from chaosynth.mocap.pipeline import MOCAP_DETREND, decode_continuation, fit_motion_model, level_series
+from chaosynth.mocap.pipeline import (
+    MOCAP_DETREND, decode_continuation, fit_motion_model, forecast_series, level_series,
+)
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
@@ -115,6 +117,7 @@ def held_out_errors(
     clamp: bool = False,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
+    blend: bool = True,
 ) -> dict:
     """Train on the first ``train_frames`` frames, forecast the rest, measure at ``horizons``.
 
@@ -141,6 +144,8 @@ def held_out_errors(
         (fitted on the training frames).
     model_options : dict, optional
         As :func:`chaosynth.mocap.pipeline.synthesize_motion`.
+    blend : bool
+        Blend the forecasts' loop seams, as the synthesis does.
 
     Returns
     -------
@@ -164,7 +169,7 @@ def held_out_errors(
         src = clamp_to_limits(skeleton, train) if clamp else train
         enc, series, model, _ = fit_motion_model(skeleton, src, params=p, detrend=detrend,
                                                model_options=model_options)
-        future = model.forecast(n_test, start=n_train - 1)
+        future, _ = forecast_series(model, series, n_train - 1, n_test, blend=blend, fps=fps)
         preds[name] = decode_continuation(enc, series[-1], future, src[-1], clamp=clamp)
     last = clamp_to_limits(skeleton, train[-1:]) if clamp else train[-1:]
     preds["zero-velocity"] = np.repeat(last, n_test, axis=0)

@@ -1,0 +1,130 @@
+"""Post-processing of a synthesised continuation: blend the loop seams, plant the feet.
+
+The iterated kernel model loops through the recorded strides; where it jumps
+back (the loop point) a channel can change faster in one frame than anywhere
+in the recording, and a foot on the ground can slide a little.
+
+* :func:`blend_seams` works on the encoded series (velocities and unwrapped
+  angles, :class:`~chaosynth.mocap.motion.MotionEncoding`): at a frame where
+  a channel changes by more than ``limit`` times the recording's largest
+  frame-to-frame change of that channel, the part of the step beyond that
+  is taken out and given back over the next ``width`` frames (a
+  raised-cosine decay), so the series returns to the model's own path.
+* :func:`plant_feet` works on the decoded values: it moves the root on the
+  ground plane against the horizontal velocity of the foot that bears the
+  weight (the lower ball of the feet, weighted as in
+  :func:`~chaosynth.mocap.pipeline.keep_contacts`), so that a planted foot
+  stays in place; frames up to ``start`` are not touched.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+
+#: Seam blending defaults: steps above this multiple of the recording's largest per-frame change are
+#: blended, over this many seconds.
+SEAM_LIMIT = 1.0
+SEAM_SECONDS = 0.25
+
+
+def blend_seams(series: np.ndarray, start: int, reference: np.ndarray, *, limit: float = SEAM_LIMIT,
+                width: int = 30) -> tuple[np.ndarray, int]:
+    """Blend steps of the frames after ``start`` that exceed the recording's.
+
+    Parameters
+    ----------
+    series : np.ndarray [shape=(N, K)]
+        Recording rows ``0..start`` then the continuation.
+    start : int
+        Last recorded row (never changed).
+    reference : np.ndarray [shape=(T, K)]
+        The recording's series; its largest ``|diff|`` per channel is the yardstick.
+    limit : float
+    width : int
+        Frames over which a removed step is given back.
+
+    Returns
+    -------
+    series : np.ndarray [shape=(N, K)]
+        A blended copy.
+    n_blended : int
+        How many (frame, channel) steps were blended.
+    """
+    x = np.array(series, dtype=np.float64)
+    ref = np.asarray(reference, dtype=np.float64)
+    if x.ndim != 2 or ref.ndim != 2 or ref.shape[1] != x.shape[1]:
+        raise ParameterError(f"series, reference: expected (N, K) and (T, K), got {x.shape}, {ref.shape}")
+    if not 1 <= start < len(x):
+        return x, 0
+    width = max(1, int(width))
+    cap = limit * np.abs(np.diff(ref, axis=0)).max(axis=0)
+    cap = np.where(cap > 0, cap, np.inf)
+    k = np.arange(width)
+    decay = 0.5 * (1.0 + np.cos(np.pi * k / width))  # 1 at the seam, -> 0
+    n = 0
+    for t in range(start + 1, len(x)):
+        step = x[t] - x[t - 1]
+        over = np.abs(step) > cap
+        if not over.any():
+            continue
+        excess = step - np.clip(step, -cap, cap)
+        m = min(width, len(x) - t)
+        x[t : t + m] -= decay[:m, None] * excess[None, :]
+        n += int(over.sum())
+    return x, n
+
+
+def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, softness: float = 0.01,
+               gain: float = 1.0) -> tuple[np.ndarray, float]:
+    """Move the root so the supporting foot does not slide on the frames after ``start``.
+
+    With ``b_f(t)`` the horizontal position of the ball of foot ``f`` and
+    ``w_f(t)`` its share of the weight (``exp(-(h_f - h_min) / softness)``,
+    normalised), the root's ground displacement of frame ``t`` is reduced by
+    ``gain * sum_f w_f(t) (b_f(t) - b_f(t-1))``, accumulated over the frames.
+
+    Parameters
+    ----------
+    skeleton : Skeleton
+    values : np.ndarray [shape=(N, C)]
+    start : int
+    fps : float
+        Unused (kept for symmetry with :func:`~chaosynth.mocap.pipeline.keep_contacts`).
+    softness : float
+        Metres.
+    gain : float
+        1 cancels the weighted foot's slide fully.
+
+    Returns
+    -------
+    values : np.ndarray [shape=(N, C)]
+    max_shift : float
+        Largest accumulated root shift, metres.
+    """
+    from chaosynth.mocap.gait import find_feet, foot_heights
+    from chaosynth.mocap.skeleton import forward_kinematics, joint_names
+
+    v = np.array(values, dtype=np.float64)
+    if len(v) - start < 2:
+        return v, 0.0
+    try:
+        groups, balls = find_feet(skeleton)
+    except ParameterError:
+        return v, 0.0
+    names = joint_names(skeleton)
+    seg = v[start:]
+    pos = forward_kinematics(skeleton, seg)
+    h = foot_heights(pos, names, groups)
+    w = np.exp(-(h - h.min(axis=1, keepdims=True)) / softness)
+    w /= w.sum(axis=1, keepdims=True)
+    idx = [names.index(b) for b in balls]
+    ball = pos[:, idx][:, :, [0, 2]]  # (S, 2 feet, XZ) metres
+    slide = np.einsum("tf,tfk->tk", w[1:], np.diff(ball, axis=0))
+    shift = -gain * np.cumsum(slide, axis=0)
+    col = {ch: i for i, ch in enumerate(skeleton.root_order)}
+    mpu = skeleton.units.metres_per_unit
+    v[start + 1 :, col["TX"]] += shift[:, 0] / mpu
+    v[start + 1 :, col["TZ"]] += shift[:, 1] / mpu
+    return v, float(np.linalg.norm(shift, axis=1).max()) if len(shift) else 0.0
