@@ -76,8 +76,8 @@ def blend_seams(series: np.ndarray, start: int, reference: np.ndarray, *, limit:
     return x, n
 
 
-def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, softness: float = 0.01,
-               gain: float = 1.0) -> tuple[np.ndarray, float]:
+def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, softness: float = 0.005,
+               contact: float = 0.02, gain: float = 1.0, keep_speed: bool = True) -> tuple[np.ndarray, float]:
     """Move the root so the supporting foot does not slide on the frames after ``start``.
 
     With ``b_f(t)`` the horizontal position of the ball of foot ``f`` and
@@ -103,7 +103,7 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, 
     max_shift : float
         Largest accumulated root shift, metres.
     """
-    from chaosynth.mocap.gait import find_feet, foot_heights
+    from chaosynth.mocap.gait import find_feet
     from chaosynth.mocap.skeleton import forward_kinematics, joint_names
 
     v = np.array(values, dtype=np.float64)
@@ -116,12 +116,25 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, 
     names = joint_names(skeleton)
     seg = v[start:]
     pos = forward_kinematics(skeleton, seg)
-    h = foot_heights(pos, names, groups)
-    w = np.exp(-(h - h.min(axis=1, keepdims=True)) / softness)
-    w /= w.sum(axis=1, keepdims=True)
     idx = [names.index(b) for b in balls]
+    hb = pos[:, idx, 1]
+    # contact weight of each ball: near its local floor (lowest height within +-0.5 s), as gait.foot_skating
+    from numpy.lib.stride_tricks import sliding_window_view
+
+    half = max(1, int(round(0.5 * fps)))
+    full = np.concatenate([forward_kinematics(skeleton, v[max(0, start - half) : start])[:, idx, 1], hb])
+    padded = np.pad(full, ((half, half), (0, 0)), mode="edge")
+    floor = sliding_window_view(padded, 2 * half + 1, axis=0).min(axis=-1)[len(full) - len(hb) :]
+    w = np.exp(-np.maximum(hb - floor - contact, 0.0) / softness)
+    w = w / np.maximum(w.sum(axis=1, keepdims=True), 1.0)
     ball = pos[:, idx][:, :, [0, 2]]  # (S, 2 feet, XZ) metres
-    slide = np.einsum("tf,tfk->tk", w[1:], np.diff(ball, axis=0))
+    slide = np.einsum("tf,tfk->tk", 0.5 * (w[1:] + w[:-1]), np.diff(ball, axis=0))
+    if keep_speed and len(slide) > 2:
+        # take out only the slide's variation about its mean over +-0.5 s, so the walking speed stays
+        k = min(len(slide), 2 * half + 1)
+        ker = np.ones(k) / k
+        pad = np.pad(slide, ((k // 2, k - 1 - k // 2), (0, 0)), mode="edge")
+        slide = slide - np.stack([np.convolve(pad[:, i], ker, mode="valid") for i in range(2)], axis=1)
     shift = -gain * np.cumsum(slide, axis=0)
     col = {ch: i for i, ch in enumerate(skeleton.root_order)}
     mpu = skeleton.units.metres_per_unit

@@ -66,7 +66,7 @@ MOCAP_DETREND = 1.5
 POSITIONS_PARAMS = MOCAP_PARAMS
 
 #: Gain of :func:`~chaosynth.mocap.cleanup.plant_feet` on the continuation (0: off).
-PLANT_GAIN = 0.0
+PLANT_GAIN = 0.3
 
 #: Fewest input frames accepted (the embedding needs a few cycles' worth of rows).
 MIN_FRAMES = 32
@@ -450,9 +450,9 @@ def synthesize_motion(
         clamped.
     contacts : bool
         Shift the root of the continuation so the supporting foot does not
-        slide (:func:`~chaosynth.mocap.cleanup.plant_feet`); with
-        ``limits="asf"`` also so that clamping does not drag it
-        (:func:`keep_contacts`).
+        slide (:func:`~chaosynth.mocap.cleanup.plant_feet`, gain
+        :data:`PLANT_GAIN`); with ``limits="asf"`` instead so that clamping
+        does not drag it (:func:`keep_contacts`).
     blend : bool
         Blend the model's loop seams (:func:`~chaosynth.mocap.cleanup.blend_seams`).
     model_options : dict, optional
@@ -521,10 +521,21 @@ def synthesize_motion(
     elif limits == "observed":
         out[start + 1 :] = clamp_to(skeleton, out[start + 1 :], observed_limits(skeleton, values))
     plant_shift = 0.0
-    if contacts and PLANT_GAIN > 0:
+    if contacts and PLANT_GAIN > 0 and limits != "asf":  # with asf limits keep_contacts has moved the root
         from chaosynth.mocap.cleanup import plant_feet
 
         out, plant_shift = plant_feet(skeleton, out, start, fps=fps, gain=PLANT_GAIN)
+        if blend:  # planting can step the root velocity: blend again, on the series of the output
+            from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
+
+            enc_out = enc.encode(out)
+            smooth, n2 = blend_seams(enc_out, start, enc.encode(values),
+                                     width=max(1, int(round(SEAM_SECONDS * fps))))  # fmt: skip
+            if n2:
+                n_blended += n2
+                out[start + 1 :] = enc.decode(smooth[start:], out[start], wrap="limits")[1:]
+                if limits == "observed":
+                    out[start + 1 :] = clamp_to(skeleton, out[start + 1 :], observed_limits(skeleton, values))
     timings["decode"] = time.perf_counter() - t2
 
     stats = {
