@@ -141,3 +141,49 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, 
     v[start + 1 :, col["TX"]] += shift[:, 0] / mpu
     v[start + 1 :, col["TZ"]] += shift[:, 1] / mpu
     return v, float(np.linalg.norm(shift, axis=1).max()) if len(shift) else 0.0
+
+
+#: Band of continuation / recording standard deviation outside which :func:`match_spread` rescales a channel.
+SPREAD_BAND = (0.85, 1.15)
+
+
+def match_spread(series: np.ndarray, start: int, reference: np.ndarray, *, band=SPREAD_BAND,
+                 min_frames: int = 0) -> tuple[np.ndarray, list[int]]:
+    """Bring each channel's spread over the continuation back into ``band`` times the recording's.
+
+    Averaging ``k`` neighbours shrinks irregular channels (a hip's yaw that
+    spikes in a few strides) and a levelled channel may wander; a channel
+    whose continuation (rows after ``start``) has a standard deviation
+    below ``band[0]`` or above ``band[1]`` times the reference's has its
+    deviations about the continuation's mean scaled to the nearer bound.
+
+    Parameters
+    ----------
+    series : np.ndarray [shape=(N, K)]
+    start : int
+    reference : np.ndarray [shape=(T, K)]
+    band : (float, float)
+    min_frames : int
+        Continuations shorter than this are returned unchanged.
+
+    Returns
+    -------
+    series : np.ndarray [shape=(N, K)]
+    rescaled : list of int
+        Channels rescaled.
+    """
+    x = np.array(series, dtype=np.float64)
+    cont = x[start + 1 :]
+    if len(cont) < max(2, min_frames):
+        return x, []
+    sd_ref = np.asarray(reference, dtype=np.float64).std(axis=0)
+    sd = cont.std(axis=0)
+    ok = (sd_ref > 0) & (sd > 0)
+    ratio = np.where(ok, sd / np.where(ok, sd_ref, 1.0), 1.0)
+    lo, hi = band
+    scale = np.where(ratio < lo, lo / ratio, np.where(ratio > hi, hi / ratio, 1.0))
+    picked = np.flatnonzero(scale != 1.0)
+    if len(picked):
+        mean = cont.mean(axis=0)
+        x[start + 1 :, picked] = mean[picked] + (cont[:, picked] - mean[picked]) * scale[picked]
+    return x, [int(i) for i in picked]

@@ -388,8 +388,13 @@ def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future
 
 
 def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend: bool = True,
-                    fps: float = 120.0) -> tuple[np.ndarray, int]:
+                    fps: float = 120.0, spread: bool = False) -> tuple[np.ndarray, int]:
     """Iterate ``model`` from row ``start`` of ``series`` for ``steps`` rows; blend its loop seams.
+
+    With ``spread`` the channels' spread over the continuation is first
+    brought back within :data:`~chaosynth.mocap.cleanup.SPREAD_BAND` of the
+    series' (:func:`~chaosynth.mocap.cleanup.match_spread`; for long
+    syntheses, at least one clip length).
 
     Returns
     -------
@@ -399,10 +404,15 @@ def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend:
     """
     from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
 
+    from chaosynth.mocap.cleanup import match_spread
+
     future = model.forecast(steps, start=start)
+    full = np.vstack([series[: start + 1], future])
+    if spread:
+        full, _ = match_spread(full, start, series, min_frames=len(series))
+        future = full[start + 1 :]
     if not blend:
         return future, 0
-    full = np.vstack([series[: start + 1], future])
     full, n = blend_seams(full, start, series, width=max(1, int(round(SEAM_SECONDS * fps))))
     return full[start + 1 :], n
 
@@ -417,6 +427,7 @@ def synthesize_motion(
     limits: str = DEFAULT_LIMITS,
     contacts: bool = True,
     blend: bool = True,
+    spread: bool = True,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
     fps: float | None = None,
@@ -455,6 +466,10 @@ def synthesize_motion(
         does not drag it (:func:`keep_contacts`).
     blend : bool
         Blend the model's loop seams (:func:`~chaosynth.mocap.cleanup.blend_seams`).
+    spread : bool
+        Rescale channels whose spread over a continuation of at least one
+        clip length leaves :data:`~chaosynth.mocap.cleanup.SPREAD_BAND`
+        (:func:`~chaosynth.mocap.cleanup.match_spread`).
     model_options : dict, optional
         Extra kernel arguments (e.g. ``max_span_fraction``), and ``loop`` (see
         :func:`fit_series`).  Default :data:`MOCAP_MODEL_OPTIONS`.
@@ -501,7 +516,7 @@ def synthesize_motion(
     t1 = time.perf_counter()
     stage("predicting")
     steps = n_total - start - 1
-    future, n_blended = forecast_series(model, series, start, steps, blend=blend, fps=fps)
+    future, n_blended = forecast_series(model, series, start, steps, blend=blend, fps=fps, spread=spread)
     timings["forecast"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
