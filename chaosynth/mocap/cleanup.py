@@ -131,10 +131,7 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, 
     slide = np.einsum("tf,tfk->tk", 0.5 * (w[1:] + w[:-1]), np.diff(ball, axis=0))
     if keep_speed and len(slide) > 2:
         # take out only the slide's variation about its mean over +-0.5 s, so the walking speed stays
-        k = min(len(slide), 2 * half + 1)
-        ker = np.ones(k) / k
-        pad = np.pad(slide, ((k // 2, k - 1 - k // 2), (0, 0)), mode="edge")
-        slide = slide - np.stack([np.convolve(pad[:, i], ker, mode="valid") for i in range(2)], axis=1)
+        slide = slide - _centred_mean(slide, half)
     shift = -gain * np.cumsum(slide, axis=0)
     col = {ch: i for i, ch in enumerate(skeleton.root_order)}
     mpu = skeleton.units.metres_per_unit
@@ -187,3 +184,12 @@ def match_spread(series: np.ndarray, start: int, reference: np.ndarray, *, band=
         mean = cont.mean(axis=0)
         x[start + 1 :, picked] = mean[picked] + (cont[:, picked] - mean[picked]) * scale[picked]
     return x, [int(i) for i in picked]
+
+
+def _centred_mean(x: np.ndarray, half: int) -> np.ndarray:
+    """Mean of ``x [shape=(T, K)]`` over rows ``t - half .. t + half`` (windows cut at the ends)."""
+    c = np.vstack([np.zeros((1, x.shape[1])), np.cumsum(x, axis=0)])
+    t = np.arange(len(x))
+    lo = np.maximum(t - half, 0)
+    hi = np.minimum(t + half + 1, len(x))
+    return (c[hi] - c[lo]) / (hi - lo)[:, None]

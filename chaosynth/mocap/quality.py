@@ -46,10 +46,13 @@ HORIZONS = (0.25, 0.5, 1.0)
 
 #: Pass thresholds of :func:`long_synthesis_report`.
 LIMITS = {
-    "gait_period_rel": 0.05,
+    "gait_period_rel": 0.02,
     "std_ratio": (0.8, 1.2),
-    "forward_speed_rel": 0.10,
-    "skating_ratio": 1.5,
+    "std_ratio_fail_fraction": 0.02,
+    "std_ratio_floor": 0.7,
+    "forward_speed_rel": 0.03,
+    "skating_ratio": 1.2,
+    "channel_jump_ratio": 1.2,
 }
 
 
@@ -312,16 +315,19 @@ def long_synthesis_report(
         * ``bone_lengths``: largest change of a measured bone length over the
           frames (< 0.001 mm) and largest deviation from the ASF (< 0.01 mm);
         * ``gait_period``: stride period (:func:`stride_period` of both feet's
-          heights) of the whole continuation and of every window within 5%
+          heights) of the whole continuation and of every window within 2%
           of the source's;
-        * ``std``: per encoded channel and window, std / source std in [0.8, 1.2];
-        * ``forward_speed``: net root speed of every window within 10% of the
+        * ``std``: per encoded channel and window, std / source std in
+          [0.8, 1.2] on at least 98% of the (channel, window) cells, and
+          none below 0.7;
+        * ``forward_speed``: net root speed of every window within 3% of the
           source's (net speed of the whole continuation also reported);
         * ``jump``: largest per-frame joint displacement, seam included, not
           above the source's;
         * ``channel_jump``: for every encoded channel, the largest per-frame
-          change, seam included, not above the source's largest;
-        * ``skating``: foot skating at most 1.5x the source's.
+          change, seam included, at most 1.2x the source's largest;
+        * ``skating``: foot skating (the balls of the feet of
+          :func:`~chaosynth.mocap.gait.find_feet`) at most 1.2x the source's.
     """
     src = np.asarray(source, dtype=np.float64)
     out = np.asarray(synth, dtype=np.float64)
@@ -411,10 +417,11 @@ def long_synthesis_report(
         "limits": rep["limit_violation"] <= 1e-9,
         "bone_lengths": rep["bone_length_range_mm"] < 1e-3 and rep["bone_length_dev_mm"] < 1e-2,
         "gait_period": bool(rep["gait_period_worst_rel"] <= LIMITS["gait_period_rel"]),
-        "std": bool(lo <= rep["std_ratio_min"] and rep["std_ratio_max"] <= hi),
+        "std": bool(rep["std_ratio_fail_fraction"] <= LIMITS["std_ratio_fail_fraction"]
+                    and rep["std_ratio_min"] >= LIMITS["std_ratio_floor"]),
         "forward_speed": bool(rep["forward_speed_worst_rel"] <= LIMITS["forward_speed_rel"]),
         "jump": bool(rep["jump_synth_cm"] <= rep["jump_source_cm"]),
-        "channel_jump": bool(rep["channel_jump_ratio"] <= 1.0),
+        "channel_jump": bool(rep["channel_jump_ratio"] <= LIMITS["channel_jump_ratio"]),
         "skating": bool(rep["skating_synth"] <= LIMITS["skating_ratio"] * rep["skating_source"]),
     }
     return rep

@@ -91,8 +91,8 @@ def test_long_synthesis_with_observed_limits(skel07, walk07):
     assert np.array_equal(out[:316], walk07.values)
     p = r["passed"]
     assert p["bone_lengths"] and p["gait_period"] and p["forward_speed"] and p["jump"] and p["skating"]
-    assert r["skating_synth"] <= 1.1 * r["skating_source"]
-    assert r["channel_jump_ratio"] <= 1.1
+    assert r["skating_synth"] <= 1.0 * r["skating_source"]  # measured 0.83 (feet planted)
+    assert r["channel_jump_ratio"] <= 1.0 + 1e-9  # seams blended
     assert 0.75 <= r["std_ratio_min"] and r["std_ratio_max"] <= 1.2 and r["std_ratio_fail_fraction"] <= 0.02
 
 
@@ -239,3 +239,23 @@ def test_synthesize_positions_continues_the_walk(walk07_positions):
     assert np.linalg.norm(new[-1, 0, [0, 2]] - new[0, 0, [0, 2]]) > 2.0
     with pytest.raises(ParameterError, match="reference"):
         synthesize_positions(p, 400, reference=99)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("trial", ["02_01", "07_01", "07_02", "07_09"])
+def test_every_shared_walk_meets_the_long_synthesis_targets(shared_data, trial):
+    """Default settings at 3x: skating <= 1.2x, jumps <= the recording's, std in band, period 2%, speed 3%."""
+    from chaosynth.mocap.amc import read_amc
+    from chaosynth.mocap.asf import read_asf
+    from chaosynth.mocap.pipeline import MOCAP_DETREND, observed_limits
+
+    src = shared_data / "cmu-mocap-asf-amc"
+    skel = read_asf(src / f"{trial[:2]}.asf")
+    walk = read_amc(src / f"{trial}.amc", skel)
+    out, stats = synthesize_motion(walk, 3 * walk.n_frames)
+    assert np.array_equal(out[: walk.n_frames], walk.values)
+    r = long_synthesis_report(skel, walk.values, out, fps=walk.fps, detrend=MOCAP_DETREND,
+                              limits=observed_limits(skel, walk.values))  # fmt: skip
+    failed = [k for k, ok in r["passed"].items() if not ok]
+    assert not failed, (failed, {k: r[k] for k in ("skating_synth", "skating_source", "std_ratio_min",
+                                                     "std_ratio_fail_fraction", "channel_jump_ratio")})
