@@ -26,8 +26,10 @@ SHARED = Path(os.environ.get("CHAOSYNTH_SHARED_DATA", ROOT.parent / "shared" / "
 
 from chaosynth.mocap.amc import read_amc  # noqa: E402
 from chaosynth.mocap.asf import read_asf  # noqa: E402
-from chaosynth.mocap.pipeline import MOCAP_DETREND, MOCAP_MODEL_OPTIONS, MOCAP_PARAMS, synthesize_motion  # noqa: E402
-from chaosynth.mocap.quality import held_out_errors, long_synthesis_report  # noqa: E402
+from chaosynth.mocap.pipeline import (  # noqa: E402
+    MOCAP_DETREND, MOCAP_MODEL_OPTIONS, MOCAP_PARAMS, observed_limits, synthesize_motion,
+)
+from chaosynth.mocap.quality import LIMITS, held_out_errors, long_synthesis_report  # noqa: E402
 from chaosynth.params import PredictParams  # noqa: E402
 
 TRIALS = ("07_01", "07_02", "07_09", "02_01")
@@ -97,11 +99,81 @@ def _long_row(name, k, t, secs, r):
             f"{', '.join(failed) or '—'} |")  # fmt: skip
 
 
+def _report(skel, motion, k, mode):
+    t = motion.n_frames
+    t0 = time.perf_counter()
+    out, stats = synthesize_motion(motion, k * t, limits=mode)
+    secs = time.perf_counter() - t0
+    lim = observed_limits(skel, motion.values) if mode == "observed" else None
+    r = long_synthesis_report(skel, motion.values, out, fps=motion.fps, detrend=MOCAP_DETREND,
+                              clamped=mode == "asf", limits=lim)  # fmt: skip
+    return r, stats, secs
+
+
+def _mark(ok):
+    return "met" if ok else "**not met**"
+
+
+def targets_table(data):
+    """The #12 targets, default settings, every walk at 3x and 10x (each length its own run)."""
+    print("### Targets (issue #12, default settings)\n")
+    print("Each walk synthesised to 3x and to 10x its length (two separate runs of `synthesize_motion`")
+    print("with the defaults, `--limits observed`); figures on the synthesised frames.  Targets: foot")
+    print(f"skating <= {LIMITS['skating_ratio']}x the recording's; largest per-frame joint displacement <= the")
+    print(f"recording's; per-channel std ratio in 0.8-1.2 on >= {100 * (1 - LIMITS['std_ratio_fail_fraction']):.0f}% of")
+    print(f"(channel, window) cells and none below {LIMITS['std_ratio_floor']}; per-channel frame-to-frame change <=")
+    print(f"{LIMITS['channel_jump_ratio']}x the recording's largest; stride period within "
+          f"{100 * LIMITS['gait_period_rel']:.0f}% and forward speed within {100 * LIMITS['forward_speed_rel']:.0f}%")
+    print("in every window.\n")
+    print("| trial | length | skating / src | jump / src | std cells out of 0.8-1.2 | std min | channel jump | "
+          "stride err (worst) | speed err (worst) | all met? |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|")
+    tally = {}
+    for name, skel, motion in data:
+        for k in (3, 10):
+            r, _, _ = _report(skel, motion, k, "observed")
+            sk = r["skating_synth"] / r["skating_source"]
+            jp = r["jump_synth_cm"] / r["jump_source_cm"]
+            checks = {
+                "skating": sk <= LIMITS["skating_ratio"], "jump": jp <= 1.0,
+                "std band": r["std_ratio_fail_fraction"] <= LIMITS["std_ratio_fail_fraction"],
+                "std floor": r["std_ratio_min"] >= LIMITS["std_ratio_floor"],
+                "channel jump": r["channel_jump_ratio"] <= LIMITS["channel_jump_ratio"],
+                "stride": r["gait_period_worst_rel"] <= LIMITS["gait_period_rel"],
+                "speed": r["forward_speed_worst_rel"] <= LIMITS["forward_speed_rel"],
+            }  # fmt: skip
+            for c, ok in checks.items():
+                tally.setdefault(c, []).append(ok)
+            print(f"| {name} | {k}x | {sk:.2f} | {jp:.2f} | {100 * r['std_ratio_fail_fraction']:.1f}% | "
+                  f"{r['std_ratio_min']:.2f} ({r['std_ratio_min_channel']}) | {r['channel_jump_ratio']:.2f} "
+                  f"({r['channel_jump_channel']}) | {100 * r['gait_period_worst_rel']:.1f}% | "
+                  f"{100 * r['forward_speed_worst_rel']:.1f}% | {'yes' if all(checks.values()) else 'no: ' + ', '.join(c for c, ok in checks.items() if not ok)} |")  # fmt: skip
+    print()
+    print("Held-out (train on the first T - 121 frames, 1 s held out), multivariate / zero-velocity; the target")
+    print("is multivariate <= zero-velocity at every horizon, angles and positions:\n")
+    print("| trial | angle 0.25 s | 0.5 s | 1 s | position 0.25 s | 0.5 s | 1 s | met? |")
+    print("|---|---|---|---|---|---|---|---|")
+    held = []
+    for name, skel, motion in data:
+        h = held_out_errors(skel, motion.values, params=MOCAP_PARAMS, fps=motion.fps, train_frames=motion.n_frames - 121,
+                            detrend=MOCAP_DETREND, model_options=MOCAP_MODEL_OPTIONS)  # fmt: skip
+        mv, zv = h["methods"]["multivariate"], h["methods"]["zero-velocity"]
+        cells = [(mv[q][i], zv[q][i]) for q in ("angle_deg", "position_cm") for i in range(3)]
+        ok = all(a <= b for a, b in cells)
+        held.append(ok)
+        print(f"| {name} | " + " | ".join(f"{a:.2f} / {b:.2f}{'' if a <= b else ' ✗'}" for a, b in cells)
+              + f" | {_mark(ok)} |")
+    print()
+    print("Summary: " + "; ".join(f"{c} {_mark(all(v))} ({sum(v)}/{len(v)})" for c, v in tally.items())
+          + f"; held-out {_mark(all(held))} ({sum(held)}/{len(held)} walks).\n")
+
+
 def long_tables(data):
     print("### Long synthesis\n")
-    print("`synthesize_motion` with the defaults to 3x and 10x the source length, with `--limits asf` (the")
-    print("default: every frame clamped to the ASF limits, root shifted to keep planted feet) and `--limits")
-    print("observed` (input verbatim, continuation within the ASF limits widened to the input's own range).")
+    print("`synthesize_motion` with the defaults to 3x and 10x the source length (one run each), with `--limits")
+    print("observed` (the default: input verbatim, continuation within the ASF limits widened to the input's")
+    print("own range) and `--limits asf` (every frame clamped to the ASF limits, the recording too, root")
+    print("shifted to keep planted feet).")
     print("Checks on the synthesised frames against the recording.  Windows: consecutive, non-overlapping,")
     print("one source length each.  **Std**: per encoded channel and window, synthesis / source (with asf")
     print("limits: / clamped source, leaving out channels clamping pins; drifting channels levelled as the")
@@ -110,22 +182,18 @@ def long_tables(data):
     print("**Jump**: largest per-frame joint displacement, seam included.  **Channel jump**: largest")
     print("per-frame change of any encoded channel / the source's largest for that channel.  **Skating**:")
     print("mean horizontal speed of the balls of the feet on the ground (`gait.foot_skating`).  s: seconds")
-    print("for the 10x synthesis.\n")
+    print("for that synthesis.\n")
     print("| trial | length | s | limit excess | bone len range (mm) | stride src / syn (s), worst | "
           "std ratio min–max (fail %) | speed src / syn (m/s), worst | jump src / syn (cm) | "
           "channel jump | skating src / syn (m/s) | failed |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     notes = []
-    for mode in ("asf", "observed"):
+    for mode in ("observed", "asf"):
         print(f"| **--limits {mode}** | | | | | | | | | | | |")
         for name, skel, motion in data:
             t = motion.n_frames
-            t0 = time.perf_counter()
-            out, stats = synthesize_motion(motion, 10 * t, limits=mode)
-            secs = time.perf_counter() - t0
             for k in (3, 10):
-                r = long_synthesis_report(skel, motion.values, out[: k * t], fps=motion.fps, detrend=MOCAP_DETREND,
-                                          clamped=mode == "asf")  # fmt: skip
+                r, stats, secs = _report(skel, motion, k, mode)
                 print(_long_row(name, k, t, secs, r))
             if mode == "asf":
                 notes.append(f"{name}: levelled {', '.join(stats['levelled'])}; {stats['input_values_clamped']} "
@@ -151,12 +219,20 @@ SETTINGS = [
     ("defaults, no branch", replace(MOCAP_PARAMS, branch=False), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
     ("defaults, channel scaling", replace(MOCAP_PARAMS, standardize="channel"), dict(MOCAP_MODEL_OPTIONS),
      MOCAP_DETREND),
+    ("defaults, no seam blending", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND, {"blend": False}),
+    ("defaults, no spread matching", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND,
+     {"spread": False}),
+    ("defaults, no foot planting", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND,
+     {"contacts": False}),
+    ("model only (no blending, spread matching, planting)", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS),
+     MOCAP_DETREND, {"blend": False, "spread": False, "contacts": False}),
 ]
 
 
 def tuning_table(data):
     print("### Settings\n")
-    print("All walks at 10x, no clamping (the limits are a post-process), so the figures are about the model.")
+    print("All walks at 10x, no clamping (the limits are a post-process), so the figures are about the model and")
+    print("its clean-up (seam blending, spread matching, foot planting: on in every row unless said).")
     print("Held-out: mean multivariate angle error at 0.25 / 0.5 s (train 2/3).  Failed checks: out of")
     print("4 walks x 2 lengths x 7 checks (limits excluded: unclamped).  Each row adds to the one above")
     print("until the defaults; the rest change one thing.\n")
@@ -164,11 +240,13 @@ def tuning_table(data):
           "worst speed err | jump / src | channel jump | skating / src |")  # fmt: skip
     print("|---|---|---|---|---|---|---|---|---|---|")
     checks = [c for c in CHECKS if c not in ("limits", "channel_jump")]
-    for label, params, opts, det in SETTINGS:
+    for label, params, opts, det, *more in SETTINGS:
+        extra = more[0] if more else {}
         fails, stdf, stdlo, stdhi, per, spd, jump, cj, sk, ho = 0, [], [], [], [], [], [], [], [], []
         for _name, skel, motion in data:
             t = motion.n_frames
-            out, _ = synthesize_motion(motion, 10 * t, params=params, model_options=opts, detrend=det, limits="none")
+            out, _ = synthesize_motion(motion, 10 * t, params=params, model_options=opts, detrend=det, limits="none",
+                                       **extra)  # fmt: skip
             for k in (3, 10):
                 r = long_synthesis_report(skel, motion.values, out[: k * t], fps=motion.fps, detrend=det)
                 fails += sum(not r["passed"][c] for c in checks)
@@ -198,13 +276,21 @@ def speed_table(repeat: int):
     cmd0 = [str(exe)] if exe.exists() else [sys.executable, "-m", "chaosynth.cli.main"]
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
-        for extra, label in (([], "AMC only"), (["--bvh", "o.bvh"], "AMC + BVH"),
-                             (["--render", "o.mp4"], "AMC + stick-figure MP4 (750 frames at 30 fps)")):  # fmt: skip
+        from chaosynth.mocap.bvh import write_bvh
+
+        skel = read_asf(ROOT / "samples" / "07.asf")
+        bvh_in = Path(tmp) / "07_01.bvh"
+        write_bvh(bvh_in, skel, read_amc(ROOT / "samples" / "07_01.amc", skel).values, 120.0)
+        amc_in = str(ROOT / "samples" / "07_01.amc")
+        for inp, extra, label in ((amc_in, [], "AMC only"), (amc_in, ["--bvh", "o.bvh"], "AMC + BVH"),
+                                  (amc_in, ["--render", "o.mp4"], "AMC + stick-figure MP4 (750 frames at 30 fps)"),
+                                  (str(bvh_in), [], "BVH in, BVH out (07_01 written as BVH)")):  # fmt: skip
             times = []
+            ext = Path(inp).suffix
             for i in range(repeat):
                 args = [a if not a.startswith("o.") else str(Path(tmp) / f"{i}{a}") for a in extra]
-                cmd = cmd0 + ["mocap", str(ROOT / "samples" / "07_01.amc"), "--frames", "3000", "-q",
-                              "-o", str(Path(tmp) / f"{i}{len(rows)}.amc"), *args]  # fmt: skip
+                cmd = cmd0 + ["mocap", inp, "--frames", "3000", "-q",
+                              "-o", str(Path(tmp) / f"{i}{len(rows)}{ext}"), *args]  # fmt: skip
                 t0 = time.perf_counter()
                 subprocess.run(cmd, check=True)
                 times.append(time.perf_counter() - t0)
@@ -225,6 +311,7 @@ def main(argv=None):
     print("## Motion capture\n")
     print(f"Produced by `.venv/bin/python benchmarks/bench_mocap.py{' --quick' if args.quick else ''}` "
           f"({', '.join(d[0] for d in data)}, 120 fps).\n")
+    targets_table(data)
     held_out_tables(data)
     long_tables(data)
     if not (args.quick or args.no_tuning):

@@ -275,9 +275,8 @@ def test_cli_on_bvh_walks_end_to_end(cmu_bvh, tmp_path):
         obj = json.loads(r.stdout)
         assert obj["outputs"]["bvh"] == str(out) and obj["frames_out"] == 3 * t and obj["fps"] == pytest.approx(120)
         q = obj["quality"]
-        assert q["passed"]["gait_period"] and q["passed"]["forward_speed"] and q["passed"]["jump"], q["passed"]
-        assert q["skating_synth"] <= 1.5 * q["skating_source"]
-        assert q["std_ratio_min"] >= 0.6 and q["std_ratio_fail_fraction"] <= 0.05
+        # the targets of the AMC walks hold on their BVH versions: skating 1.2x, jumps, std band, stride, speed
+        assert all(q["passed"].values()), (path.name, q["passed"])
         back = read_bvh(out)
         assert back.names == src.names and back.channels == src.channels
         np.testing.assert_array_equal(back.offsets, src.offsets)
