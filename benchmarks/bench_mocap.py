@@ -149,6 +149,28 @@ def targets_table(data):
                   f"({r['channel_jump_channel']}) | {100 * r['gait_period_worst_rel']:.1f}% | "
                   f"{100 * r['forward_speed_worst_rel']:.1f}% | {'yes' if all(checks.values()) else 'no: ' + ', '.join(c for c, ok in checks.items() if not ok)} |")  # fmt: skip
     print()
+    print("The same walks written as BVH by the project (`write_bvh`, ZXY, cm) and synthesised from the BVH")
+    print("(`read_bvh` -> `bvh_skeleton` -> `synthesize_bvh`, what `chaosynth mocap walk.bvh` runs), 3x:\n")
+    print("| trial (BVH) | skating / src | jump / src | std cells out | std min | channel jump | stride err | "
+          "speed err | all met? |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|")
+    from chaosynth.mocap.bvh import read_bvh, write_bvh
+    from chaosynth.mocap.bvhmotion import bvh_skeleton, synthesize_bvh
+
+    with tempfile.TemporaryDirectory() as tmp:
+        for name, skel, motion in data:
+            path = Path(tmp) / f"{name}.bvh"
+            write_bvh(path, skel, motion.values, motion.fps)
+            model = bvh_skeleton(read_bvh(path))
+            src = model.values()
+            _, vals, _ = synthesize_bvh(model, 3 * len(src))
+            r = long_synthesis_report(model.skeleton, src, vals, fps=model.bvh.fps, detrend=MOCAP_DETREND)
+            failed = [c for c, ok in r["passed"].items() if not ok]
+            print(f"| {name} | {r['skating_synth'] / r['skating_source']:.2f} | "
+                  f"{r['jump_synth_cm'] / r['jump_source_cm']:.2f} | {100 * r['std_ratio_fail_fraction']:.1f}% | "
+                  f"{r['std_ratio_min']:.2f} | {r['channel_jump_ratio']:.2f} | {100 * r['gait_period_worst_rel']:.1f}% | "
+                  f"{100 * r['forward_speed_worst_rel']:.1f}% | {'yes' if not failed else 'no: ' + ', '.join(failed)} |")  # fmt: skip
+    print()
     print("Held-out (train on the first T - 121 frames, 1 s held out), multivariate / zero-velocity; the target")
     print("is multivariate <= zero-velocity at every horizon, angles and positions:\n")
     print("| trial | angle 0.25 s | 0.5 s | 1 s | position 0.25 s | 0.5 s | 1 s | met? |")

@@ -13,12 +13,18 @@ out; no files):
    slow head turn) are levelled first (:func:`level_series`); the embedding
    span is kept short and the no-stall rule set so that the iterated model
    loops through every whole stride of the clip (:func:`fit_series`).
-3. The model is iterated from frame ``start``; the continuation is decoded
-   (velocities integrated back from frame ``start``, angles wrapped) and
-   the output is clamped to the ASF joint limits, the root shifted so that
-   clamping does not drag a planted foot (:func:`keep_contacts`).
+3. The model is iterated from frame ``start``; over a long continuation
+   each channel's spread is brought back within 0.85-1.15 of the recording's
+   and the loop seams are blended (:mod:`chaosynth.mocap.cleanup`); the
+   continuation is decoded (velocities integrated back from frame
+   ``start``, angles wrapped), clamped to the ASF limits widened to the
+   recording's range (``limits="observed"``, the default), and the root is
+   moved so the supporting foot does not slide (``plant_feet``).
+   ``limits="asf"`` clamps every frame, the recording too, and shifts the
+   root so that clamping does not drag a planted foot (:func:`keep_contacts`).
 
-The output is the input's frames ``0..start`` followed by the continuation.
+The output is the input's frames ``0..start`` (unchanged, except with
+``limits="asf"``) followed by the continuation.
 
 :func:`synthesize_positions` does the same for generic 3-D joint positions
 (``(T, J, 3)``): joints relative to a reference joint, plus that joint's
