@@ -356,3 +356,33 @@ def test_bad_line_numbers_point_at_the_line(tmp_path):
     p = _bad(tmp_path, lambda ls: ls[:4] + [ls[4].replace("Xrotation", "Qrotation")] + ls[5:])
     with pytest.raises(InputError, match=r"^bad\.bvh line 5: unknown channel 'Qrotation'"):
         read_bvh(p)
+
+
+def test_mutated_bvh_reads_or_raises_the_project_error(tmp_path):
+    """Random byte flips, cuts and token swaps of a valid BVH: either read, or an InputError -- nothing else."""
+    from hypothesis import HealthCheck, given, settings
+    from hypothesis import strategies as st
+
+    good = _write_hand(tmp_path / "good.bvh", _hand_motion(n=6)).read_bytes()
+
+    @settings(max_examples=150, deadline=2000, suppress_health_check=[HealthCheck.function_scoped_fixture])
+    @given(st.lists(st.tuples(st.integers(0, len(good) - 1), st.integers(0, 255)), max_size=6),
+           st.integers(1, len(good)))  # fmt: skip
+    def check(flips, cut):
+        data = bytearray(good[:cut])
+        for pos, byte in flips:
+            if pos < len(data):
+                data[pos] = byte
+        p = tmp_path / "fuzz.bvh"
+        p.write_bytes(bytes(data))
+        try:
+            bvh = read_bvh(p)
+        except InputError as exc:
+            assert str(exc).startswith("fuzz.bvh") and "\n" not in str(exc)
+            return
+        try:
+            bvh_skeleton(bvh)
+        except InputError:
+            pass
+
+    check()
