@@ -13,12 +13,18 @@ out; no files):
    slow head turn) are levelled first (:func:`level_series`); the embedding
    span is kept short and the no-stall rule set so that the iterated model
    loops through every whole stride of the clip (:func:`fit_series`).
-3. The model is iterated from frame ``start``; the continuation is decoded
-   (velocities integrated back from frame ``start``, angles wrapped) and
-   the output is clamped to the ASF joint limits, the root shifted so that
-   clamping does not drag a planted foot (:func:`keep_contacts`).
+3. The model is iterated from frame ``start``; over a long continuation
+   each channel's spread is brought back within 0.85-1.15 of the recording's
+   and the loop seams are blended (:mod:`chaosynth.mocap.cleanup`); the
+   continuation is decoded (velocities integrated back from frame
+   ``start``, angles wrapped), clamped to the ASF limits widened to the
+   recording's range (``limits="observed"``, the default), and the root is
+   moved so the supporting foot does not slide (``plant_feet``).
+   ``limits="asf"`` clamps every frame, the recording too, and shifts the
+   root so that clamping does not drag a planted foot (:func:`keep_contacts`).
 
-The output is the input's frames ``0..start`` followed by the continuation.
+The output is the input's frames ``0..start`` (unchanged, except with
+``limits="asf"``) followed by the continuation.
 
 :func:`synthesize_positions` does the same for generic 3-D joint positions
 (``(T, J, 3)``): joints relative to a reference joint, plus that joint's
@@ -41,7 +47,8 @@ from chaosynth.params import PredictParams
 from chaosynth.validation import positive_float, positive_int
 
 __all__ = [
-    "MOCAP_PARAMS", "MOCAP_MODEL_OPTIONS", "MOCAP_DETREND", "POSITIONS_PARAMS", "MIN_FRAMES", "synthesize_motion",
+    "MOCAP_PARAMS", "MOCAP_MODEL_OPTIONS", "MOCAP_DETREND", "POSITIONS_PARAMS", "MIN_FRAMES", "DEFAULT_LIMITS",
+    "synthesize_motion",
     "synthesize_positions", "fit_motion_model", "keep_contacts", "level_series", "observed_limits", "clamp_to",
 ]  # fmt: skip
 
@@ -63,6 +70,9 @@ MOCAP_DETREND = 1.5
 
 #: Settings for generic joint positions (same model).
 POSITIONS_PARAMS = MOCAP_PARAMS
+
+#: Gain of :func:`~chaosynth.mocap.cleanup.plant_feet` on the continuation (0: off).
+PLANT_GAIN = 0.3
 
 #: Fewest input frames accepted (the embedding needs a few cycles' worth of rows).
 MIN_FRAMES = 32
@@ -124,7 +134,10 @@ def _model_stats(model, names: list[str]) -> dict:
     return stats
 
 
-LIMITS = ("asf", "observed", "none")
+LIMITS = ("observed", "asf", "none")
+
+#: Default joint-limit mode: the recording verbatim, the continuation within the range it reached.
+DEFAULT_LIMITS = "observed"
 
 
 def observed_limits(skeleton: Skeleton, values) -> np.ndarray:
@@ -157,7 +170,7 @@ def clamp_to(skeleton: Skeleton, values, limits: np.ndarray) -> np.ndarray:
 
 
 def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, softness: float = 0.01,
-                  leak: float = 0.6, fps: float = 120.0, feet=("lfoot", "rfoot")) -> tuple[np.ndarray, float]:
+                  leak: float = 0.6, fps: float = 120.0, feet=None) -> tuple[np.ndarray, float]:
     """Move the root so that clamping joint limits does not drag the supporting foot.
 
     Clamping a hip or an ankle to its ASF limits while that leg is on the
@@ -184,9 +197,10 @@ def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, s
     leak : float
         Seconds; time constant of the return of the shift to zero.
     fps : float
-    feet : sequence of str
-        Joints whose position is kept (the balls of the feet); skeletons
-        without them (or without CMU-named feet) are returned unchanged.
+    feet : sequence of str, optional
+        Joints whose position is kept; default the balls of the feet of
+        :func:`~chaosynth.mocap.gait.find_feet` (skeletons without two feet
+        are returned unchanged).
 
     Returns
     -------
@@ -195,15 +209,20 @@ def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, s
     max_shift : float
         Largest root shift, metres.
     """
-    from chaosynth.mocap.gait import FEET, foot_heights
+    from chaosynth.mocap.gait import find_feet, foot_heights
     from chaosynth.mocap.skeleton import forward_kinematics, joint_names
 
     names = joint_names(skeleton)
-    if len(raw) < 2 or not all(f in names for f in feet) or not all(j in names for g in FEET for j in g):
+    try:
+        groups, balls = find_feet(skeleton)
+    except ParameterError:
+        return clamped, 0.0
+    feet = balls if feet is None else tuple(feet)
+    if len(raw) < 2 or not all(f in names for f in feet):
         return clamped, 0.0
     p_raw = forward_kinematics(skeleton, raw)
     p_cl = forward_kinematics(skeleton, clamped)
-    h = foot_heights(p_raw, names)  # (T, 2), left then right
+    h = foot_heights(p_raw, names, groups)  # (T, 2)
     w = np.exp(-(h - h.min(axis=1, keepdims=True)) / softness)
     w /= w.sum(axis=1, keepdims=True)
     idx = [names.index(f) for f in feet]
@@ -339,6 +358,9 @@ def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCA
     levelled : list of str
     """
     enc = MotionEncoding.fit(skeleton, values)
+    if enc.n_series == 0:
+        raise ParameterError(f"values: no channel moves over the {len(values)} frames (every channel is constant); "
+                             "there is no motion to continue")  # fmt: skip
     series = enc.encode(values)
     anchor = len(series) - 1 if anchor is None else anchor
     series, levelled = level_series(series, enc.series_names, anchor, detrend)
@@ -371,6 +393,36 @@ def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future
     return out
 
 
+def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend: bool = True,
+                    fps: float = 120.0, spread: bool = False) -> tuple[np.ndarray, int]:
+    """Iterate ``model`` from row ``start`` of ``series`` for ``steps`` rows; blend its loop seams.
+
+    With ``spread`` the channels' spread over the continuation is first
+    brought back within :data:`~chaosynth.mocap.cleanup.SPREAD_BAND` of the
+    series' (:func:`~chaosynth.mocap.cleanup.match_spread`; for long
+    syntheses, at least one clip length).
+
+    Returns
+    -------
+    future : np.ndarray [shape=(steps, K)]
+    n_blended : int
+        Steps blended by :func:`~chaosynth.mocap.cleanup.blend_seams` (0 with ``blend=False``).
+    """
+    from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
+
+    from chaosynth.mocap.cleanup import match_spread
+
+    future = model.forecast(steps, start=start)
+    full = np.vstack([series[: start + 1], future])
+    if spread:
+        full, _ = match_spread(full, start, series, min_frames=len(series))
+        future = full[start + 1 :]
+    if not blend:
+        return future, 0
+    full, n = blend_seams(full, start, series, width=max(1, int(round(SEAM_SECONDS * fps))))
+    return full[start + 1 :], n
+
+
 def synthesize_motion(
     motion: Motion | np.ndarray,
     n_total: int,
@@ -378,8 +430,10 @@ def synthesize_motion(
     skeleton: Skeleton | None = None,
     params: PredictParams = MOCAP_PARAMS,
     start: int | None = None,
-    limits: str = "asf",
+    limits: str = DEFAULT_LIMITS,
     contacts: bool = True,
+    blend: bool = True,
+    spread: bool = True,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
     fps: float | None = None,
@@ -400,18 +454,28 @@ def synthesize_motion(
     start : int, optional
         Last input frame kept; the continuation predicts frame ``start + 1`` on.
         Default: the last input frame.  The model is trained on all input frames.
-    limits : {"asf", "observed", "none"}
+    limits : {"observed", "asf", "none"}
         Joint limits.  The model always learns from the input as recorded.
-        ``"asf"`` (default): the whole output, copied frames ``0..start``
-        included, is clamped to the ASF limits, so every frame is a legal
-        pose and there is no step at the seam (CMU trials exceed their own
-        limits at the wrists, thumbs, neck and, at push-off, the hips; see
-        ``contacts``).  ``"observed"``: the input is kept verbatim and the
-        continuation is clamped to the ASF limits widened to the range the
-        input reaches.  ``"none"``: nothing is clamped.
+        ``"observed"`` (default, :data:`DEFAULT_LIMITS`): frames
+        ``0..start`` are the input's values untouched, and the continuation
+        is clamped to the ASF limits widened to the range the input reaches
+        (:func:`observed_limits`).  ``"asf"``: the whole output *including
+        the recording* is clamped to the ASF limits, so every frame is a
+        legal pose (CMU trials exceed their own limits at the wrists,
+        thumbs, neck and, at push-off, the hips; see ``contacts``): the
+        copied frames then differ from the input.  ``"none"``: nothing is
+        clamped.
     contacts : bool
-        With ``limits="asf"``: shift the root so clamping does not drag the
-        supporting foot (:func:`keep_contacts`).
+        Shift the root of the continuation so the supporting foot does not
+        slide (:func:`~chaosynth.mocap.cleanup.plant_feet`, gain
+        :data:`PLANT_GAIN`); with ``limits="asf"`` instead so that clamping
+        does not drag it (:func:`keep_contacts`).
+    blend : bool
+        Blend the model's loop seams (:func:`~chaosynth.mocap.cleanup.blend_seams`).
+    spread : bool
+        Rescale channels whose spread over a continuation of at least one
+        clip length leaves :data:`~chaosynth.mocap.cleanup.SPREAD_BAND`
+        (:func:`~chaosynth.mocap.cleanup.match_spread`).
     model_options : dict, optional
         Extra kernel arguments (e.g. ``max_span_fraction``), and ``loop`` (see
         :func:`fit_series`).  Default :data:`MOCAP_MODEL_OPTIONS`.
@@ -423,8 +487,8 @@ def synthesize_motion(
     Returns
     -------
     values : np.ndarray [shape=(n_total, C)]
-        Rows ``0..start`` are the input's (with ``limits="asf"`` clamped, root
-        shifted to keep the feet); the rest is synthesised.
+        Rows ``0..start`` are the input's, unchanged (with ``limits="asf"``
+        clamped, root shifted to keep the feet); the rest is synthesised.
     stats : dict
         Frames, channels embedded and carried, lag/dim summary, timings.
     """
@@ -458,7 +522,7 @@ def synthesize_motion(
     t1 = time.perf_counter()
     stage("predicting")
     steps = n_total - start - 1
-    future = model.forecast(steps, start=start)
+    future, n_blended = forecast_series(model, series, start, steps, blend=blend, fps=fps, spread=spread)
     timings["forecast"] = time.perf_counter() - t1
 
     t2 = time.perf_counter()
@@ -477,6 +541,22 @@ def synthesize_motion(
             out, shift = keep_contacts(skeleton, raw, out, fps=fps)
     elif limits == "observed":
         out[start + 1 :] = clamp_to(skeleton, out[start + 1 :], observed_limits(skeleton, values))
+    plant_shift = 0.0
+    if contacts and PLANT_GAIN > 0 and limits != "asf":  # with asf limits keep_contacts has moved the root
+        from chaosynth.mocap.cleanup import plant_feet
+
+        out, plant_shift = plant_feet(skeleton, out, start, fps=fps, gain=PLANT_GAIN)
+        if blend:  # planting can step the root velocity: blend again, on the series of the output
+            from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
+
+            enc_out = enc.encode(out)
+            smooth, n2 = blend_seams(enc_out, start, enc.encode(values),
+                                     width=max(1, int(round(SEAM_SECONDS * fps))))  # fmt: skip
+            if n2:
+                n_blended += n2
+                out[start + 1 :] = enc.decode(smooth[start:], out[start], wrap="limits")[1:]
+                if limits == "observed":
+                    out[start + 1 :] = clamp_to(skeleton, out[start + 1 :], observed_limits(skeleton, values))
     timings["decode"] = time.perf_counter() - t2
 
     stats = {
@@ -491,6 +571,8 @@ def synthesize_motion(
         "limits": limits,
         "input_values_clamped": n_clamped,
         "contact_shift_max_m": round(shift, 4),
+        "planting_shift_max_m": round(plant_shift, 4),
+        "seam_steps_blended": int(n_blended),
         "levelled": levelled,
     }
     stats.update(_model_stats(model, enc.series_names))

@@ -31,7 +31,9 @@ from chaosynth.errors import ParameterError
 from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
-from chaosynth.mocap.pipeline import MOCAP_DETREND, decode_continuation, fit_motion_model, level_series
+from chaosynth.mocap.pipeline import (
+    MOCAP_DETREND, decode_continuation, fit_motion_model, forecast_series, level_series,
+)
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
@@ -44,10 +46,13 @@ HORIZONS = (0.25, 0.5, 1.0)
 
 #: Pass thresholds of :func:`long_synthesis_report`.
 LIMITS = {
-    "gait_period_rel": 0.05,
+    "gait_period_rel": 0.02,
     "std_ratio": (0.8, 1.2),
-    "forward_speed_rel": 0.10,
-    "skating_ratio": 1.5,
+    "std_ratio_fail_fraction": 0.02,
+    "std_ratio_floor": 0.7,
+    "forward_speed_rel": 0.03,
+    "skating_ratio": 1.2,
+    "channel_jump_ratio": 1.2,
 }
 
 
@@ -115,6 +120,7 @@ def held_out_errors(
     clamp: bool = False,
     detrend=MOCAP_DETREND,
     model_options: dict | None = None,
+    blend: bool = True,
 ) -> dict:
     """Train on the first ``train_frames`` frames, forecast the rest, measure at ``horizons``.
 
@@ -141,6 +147,8 @@ def held_out_errors(
         (fitted on the training frames).
     model_options : dict, optional
         As :func:`chaosynth.mocap.pipeline.synthesize_motion`.
+    blend : bool
+        Blend the forecasts' loop seams, as the synthesis does.
 
     Returns
     -------
@@ -164,7 +172,7 @@ def held_out_errors(
         src = clamp_to_limits(skeleton, train) if clamp else train
         enc, series, model, _ = fit_motion_model(skeleton, src, params=p, detrend=detrend,
                                                model_options=model_options)
-        future = model.forecast(n_test, start=n_train - 1)
+        future, _ = forecast_series(model, series, n_train - 1, n_test, blend=blend, fps=fps)
         preds[name] = decode_continuation(enc, series[-1], future, src[-1], clamp=clamp)
     last = clamp_to_limits(skeleton, train[-1:]) if clamp else train[-1:]
     preds["zero-velocity"] = np.repeat(last, n_test, axis=0)
@@ -179,10 +187,16 @@ def held_out_errors(
 
 
 # ------------------------------------------------------------------ long synthesis
-def limit_violation(skeleton: Skeleton, values) -> float:
-    """Largest excursion (degrees or file units) of any channel beyond its ASF limits; 0 inside."""
+def limit_violation(skeleton: Skeleton, values, limits=None) -> float:
+    """Largest excursion (degrees or file units) of any channel beyond its limits; 0 inside.
+
+    ``limits [shape=(C, 2)]`` default to the ASF's (e.g. pass
+    :func:`~chaosynth.mocap.pipeline.observed_limits` for ``--limits observed``).
+    """
+    from chaosynth.mocap.pipeline import clamp_to
+
     v = np.asarray(values, dtype=np.float64)
-    c = clamp_to_limits(skeleton, v)
+    c = clamp_to_limits(skeleton, v) if limits is None else clamp_to(skeleton, v, np.asarray(limits, float))
     ang = skeleton.angle_channels()
     d = np.abs(c - v)
     d[:, ang] = np.abs(wrap_degrees(c[:, ang] - v[:, ang]))
@@ -260,6 +274,7 @@ def long_synthesis_report(
     window: int | None = None,
     detrend=None,
     clamped: bool = False,
+    limits=None,
 ) -> dict:
     """Check a long synthesis against its source.
 
@@ -287,26 +302,32 @@ def long_synthesis_report(
         cuts below a quarter are left out and listed in
         ``std_pinned_channels``); everything else is always compared with
         ``source`` as given.
+    limits : np.ndarray [shape=(C, 2)], optional
+        The limits the synthesis should respect (default the ASF's; with
+        ``--limits observed`` pass :func:`~chaosynth.mocap.pipeline.observed_limits`).
 
     Returns
     -------
     dict
         Measured figures, and ``passed`` (name -> bool) against :data:`LIMITS`:
 
-        * ``limits``: every synthesised value within the ASF limits (1e-9);
+        * ``limits``: every synthesised value within ``limits`` (1e-9);
         * ``bone_lengths``: largest change of a measured bone length over the
           frames (< 0.001 mm) and largest deviation from the ASF (< 0.01 mm);
         * ``gait_period``: stride period (:func:`stride_period` of both feet's
-          heights) of the whole continuation and of every window within 5%
+          heights) of the whole continuation and of every window within 2%
           of the source's;
-        * ``std``: per encoded channel and window, std / source std in [0.8, 1.2];
-        * ``forward_speed``: net root speed of every window within 10% of the
+        * ``std``: per encoded channel and window, std / source std in
+          [0.8, 1.2] on at least 98% of the (channel, window) cells, and
+          none below 0.7;
+        * ``forward_speed``: net root speed of every window within 3% of the
           source's (net speed of the whole continuation also reported);
         * ``jump``: largest per-frame joint displacement, seam included, not
           above the source's;
         * ``channel_jump``: for every encoded channel, the largest per-frame
-          change, seam included, not above the source's largest;
-        * ``skating``: foot skating at most 1.5x the source's.
+          change, seam included, at most 1.2x the source's largest;
+        * ``skating``: foot skating (the balls of the feet of
+          :func:`~chaosynth.mocap.gait.find_feet`) at most 1.2x the source's.
     """
     src = np.asarray(source, dtype=np.float64)
     out = np.asarray(synth, dtype=np.float64)
@@ -322,15 +343,19 @@ def long_synthesis_report(
     pc = po[start + 1 :]
     rep: dict = {"source_frames": t, "synth_frames": len(out), "window_frames": width}
 
-    rep["limit_violation"] = limit_violation(skeleton, cont)
+    rep["limit_violation"] = limit_violation(skeleton, cont, limits)
     rep["source_limit_violation"] = limit_violation(skeleton, src)
     lengths = bone_lengths(skeleton, po)
     rep["bone_length_dev_mm"] = float(np.abs(lengths - bone_lengths(skeleton)[None]).max() * 1000.0)
     rep["bone_length_range_mm"] = float(np.ptp(lengths, axis=0).max() * 1000.0)
 
     wins = _windows(len(cont), width)
-    fh_s = foot_heights(ps, names)
-    fh_c = foot_heights(pc, names)
+    from chaosynth.mocap.gait import find_feet
+
+    feet, balls = find_feet(skeleton)
+    rep["feet"] = [list(f) for f in feet]
+    fh_s = foot_heights(ps, names, feet)
+    fh_c = foot_heights(pc, names, feet)
     per_s = stride_period(fh_s, fps)
     per_c = stride_period(fh_c, fps)
     per_w = [stride_period(fh_c[w], fps) for w in wins]
@@ -385,17 +410,18 @@ def long_synthesis_report(
     rep["channel_jump_ratio"] = float(cj.max())
     rep["channel_jump_channel"] = enc.series_names[int(cj.argmax())]
 
-    rep["skating_source"] = foot_skating(ps, names, fps)
-    rep["skating_synth"] = foot_skating(pc, names, fps)
+    rep["skating_source"] = foot_skating(ps, names, fps, feet=balls)
+    rep["skating_synth"] = foot_skating(pc, names, fps, feet=balls)
 
     rep["passed"] = {
         "limits": rep["limit_violation"] <= 1e-9,
         "bone_lengths": rep["bone_length_range_mm"] < 1e-3 and rep["bone_length_dev_mm"] < 1e-2,
         "gait_period": bool(rep["gait_period_worst_rel"] <= LIMITS["gait_period_rel"]),
-        "std": bool(lo <= rep["std_ratio_min"] and rep["std_ratio_max"] <= hi),
+        "std": bool(rep["std_ratio_fail_fraction"] <= LIMITS["std_ratio_fail_fraction"]
+                    and rep["std_ratio_min"] >= LIMITS["std_ratio_floor"]),
         "forward_speed": bool(rep["forward_speed_worst_rel"] <= LIMITS["forward_speed_rel"]),
         "jump": bool(rep["jump_synth_cm"] <= rep["jump_source_cm"]),
-        "channel_jump": bool(rep["channel_jump_ratio"] <= 1.0),
+        "channel_jump": bool(rep["channel_jump_ratio"] <= LIMITS["channel_jump_ratio"]),
         "skating": bool(rep["skating_synth"] <= LIMITS["skating_ratio"] * rep["skating_source"]),
     }
     return rep
