@@ -65,6 +65,18 @@ def _reason(exc: BaseException) -> str:
     return msg if len(msg) <= 300 else msg[:297] + "..."
 
 
+def _output_problem(out: Path, inp: Path, force: bool) -> str | None:
+    """Why ``out`` may not be written for ``inp`` (the rules of :func:`chaosynth.io.atomic.check_output`)."""
+    from chaosynth.io.atomic import check_output
+    from chaosynth.io.video import output_kind
+
+    try:
+        check_output(out, force=force, inputs=[inp], directory=output_kind(out) == "png")
+    except ChaosynthError as exc:
+        return str(exc)
+    return None
+
+
 def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, overlap: int, gray: bool, params,
                  crf: int, executor, quiet: bool) -> dict:
     """Read, extend and write one clip; returns the summary of ``texture --json``."""
@@ -160,6 +172,8 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
                 rec.update(status="failed", reason=f"output {out.name} is also the output of {claimed[key].name}")
             elif out.exists() and not force:
                 rec.update(status="skipped", reason=f"{out} exists")
+            elif (problem := _output_problem(out, inp, force)) is not None:
+                rec.update(status="failed", reason=problem)
             else:
                 claimed[key] = inp
                 t0 = time.perf_counter()

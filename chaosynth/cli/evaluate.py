@@ -171,7 +171,7 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
         raise InputError("--asf applies to AMC input only")
     crop_box = _crop(crop)
     if report is not None:
-        check_output(report, force=force, inputs=[inp])
+        check_output(report, force=force, inputs=[inp], directory=True)
     stages = _Stages(quiet)
     keep = report is not None
     try:

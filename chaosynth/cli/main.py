@@ -56,8 +56,11 @@ class _Group(click.Group):
         return getattr(mod, "command")
 
     def invoke(self, ctx):
+        from chaosynth.io.atomic import command_scope
+
         try:
-            return super().invoke(ctx)
+            with command_scope():
+                return super().invoke(ctx)
         except ChaosynthError as exc:
             click.echo(f"Error: {exc}", err=True)
             ctx.exit(1)

@@ -175,8 +175,7 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
     if render is not None:
         from chaosynth.io.video import output_kind
 
-        targets.append(check_output(render, force=force, inputs=inputs))
-        output_kind(render)
+        targets.append(check_output(render, force=force, inputs=inputs, directory=output_kind(render) == "png"))
         wh = _parse_size(size)
     resolved = [p.resolve() for p in targets]
     if len(set(resolved)) != len(resolved):

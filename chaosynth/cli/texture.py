@@ -57,8 +57,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     t_start = time.perf_counter()
     inp = Path(input)
     out = Path(output) if output else default_output(inp)
-    check_output(out, force=force, inputs=[inp])
-    output_kind(out)
+    check_output(out, force=force, inputs=[inp], directory=output_kind(out) == "png")
     if overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize="none")

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from chaosynth.errors import InputError, ParameterError
+from chaosynth.io.atomic import MARKER
 from chaosynth.io.video import (
     Clip,
     VideoWriter,
@@ -177,13 +178,14 @@ def test_png_folder_round_trip(tmp_path, rng):
     for kind, frames in (("c", _colour(rng)), ("g", _grey(rng))):
         out = tmp_path / f"frames_{kind}"
         write_video(out, frames, 25)
-        names = sorted(os.listdir(out))
+        names = sorted(n for n in os.listdir(out) if n != MARKER)
         assert names[0] == "frame_00000.png" and len(names) == frames.shape[0]
+        assert (out / MARKER).is_file()  # the folder is marked as chaosynth's, so --force may replace it
         clip = read_video(out)
         assert np.array_equal(clip.frames, frames)
     # trailing slash form, and the folder is replaced as a whole
     write_video(str(tmp_path / "frames_c") + "/", _grey(rng, t=2), 25)
-    assert len(os.listdir(tmp_path / "frames_c")) == 2
+    assert sorted(os.listdir(tmp_path / "frames_c")) == [MARKER, "frame_00000.png", "frame_00001.png"]
 
 
 def test_png_folder_sorted_numerically(tmp_path, rng):
