@@ -21,6 +21,16 @@ folder         ``frame_00000.png``, ... (a path with no extension or ending in
                ``/``); lossless.
 =============  ==============================================================
 
+Every format is byte-deterministic (same frames, same bytes, whatever ran in the
+process before): containers are written with ``fflags +bitexact`` (no random
+Matroska segment UID, no library version string), and libx264 runs without
+macroblock-tree rate control (``mbtree=0``).  With mbtree, this libx264 gave
+different bytes for the same frames from one encode to the next inside a
+process (decoded pixels up to 32 levels apart; a fresh process was stable, so
+it depends on the process's earlier history, e.g. a worker pool); without it
+the output is stable.  On the first 50 frames of ``samples/tree.avi`` at crf
+18 this costs 0.9 dB PSNR (34.7 -> 33.8 dB) for a 14 % smaller file.
+
 Every output is written to a temporary sibling and renamed on success
 (:func:`chaosynth.io.atomic.atomic_path`): a failure leaves no partial file and an
 existing target untouched.
@@ -612,7 +622,7 @@ class _AVBackend:
         self.gray = c == 1
         self.pad = (0, 0)
         rate = Fraction(fps).limit_denominator(1001)
-        self.container = av.open(_name(tmp), mode="w")
+        self.container = av.open(_name(tmp), mode="w", options={"fflags": "+bitexact"})
         try:
             if kind == "ffv1":
                 stream = self.container.add_stream("ffv1", rate=rate)
@@ -620,7 +630,8 @@ class _AVBackend:
             else:
                 stream = self.container.add_stream("libx264", rate=rate)
                 stream.pix_fmt = "yuv420p"
-                stream.options = {"crf": str(int(crf)), "preset": preset}
+                # mbtree=0: libx264's macroblock tree made the bytes depend on the process's history.
+                stream.options = {"crf": str(int(crf)), "preset": preset, "x264-params": "mbtree=0"}
                 self.pad = (h % 2, w % 2)
             stream.width = w + self.pad[1]
             stream.height = h + self.pad[0]

@@ -355,3 +355,17 @@ def test_does_not_touch_shared_clip_copy(tmp_path, samples):
     before = copy.read_bytes()
     read_video(copy, max_frames=3)
     assert copy.read_bytes() == before
+
+
+@pytest.mark.parametrize("ext", [".avi", ".mkv", ".mp4"])
+def test_same_frames_give_the_same_bytes(tmp_path, ext):
+    """Byte-deterministic output, also for encodes repeated inside one process (libx264 mbtree was not)."""
+    rng = np.random.default_rng(0)
+    t = np.arange(40)[:, None, None, None]
+    x = np.arange(160)[None, None, :, None]
+    frames = (128 + 80 * np.sin(t / 5 + x / 9) + rng.normal(0, 20, (40, 120, 160, 3))).clip(0, 255).astype(np.uint8)
+    blobs = set()
+    for i in range(5):
+        write_video(tmp_path / f"v{i}{ext}", frames, 15)
+        blobs.add((tmp_path / f"v{i}{ext}").read_bytes())
+    assert len(blobs) == 1
