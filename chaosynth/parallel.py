@@ -8,9 +8,18 @@ two BLAS threads each ran a patch 2-3x slower than one thread each.
 from __future__ import annotations
 
 import concurrent.futures as cf
+import gc
 import os
 
 from chaosynth.errors import ParameterError
+
+# A forked worker inherits the parent's unreachable-but-uncollected objects, and its
+# garbage collector frees them there.  For a PyAV codec context with FFmpeg's slice
+# threads that means pthread_cond_destroy on a condition variable whose waiters were
+# threads of the parent: the worker hangs for ever (seen in batch -j 2 after earlier
+# encodes in the same process).  Collecting in the parent just before every fork
+# frees such objects where their threads exist.
+os.register_at_fork(before=gc.collect)
 
 
 def pin_blas_threads(n: int = 1) -> None:

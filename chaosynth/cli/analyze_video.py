@@ -86,9 +86,9 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
     from chaosynth.embedding.estimate import default_max_lag
     from chaosynth.io.video import read_video
 
-    p = Path(path)
-    if not p.exists():
-        raise InputError(f"{p}: no such file")
+    from chaosynth.io.paths import input_file
+
+    p = input_file(path, folder_ok=True)
     clip = read_video(p, gray=gray)
     frames = clip.frames
     t, h, w, c = frames.shape
@@ -97,6 +97,8 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
     ml = default_max_lag(t) if max_lag is None else int(max_lag)
     if ml > t - 3:
         raise InputError(f"{p.name}: --max-lag {ml} is too large for {t} frames (at most {t - 3})")
+    if not (frames != frames[:1]).any():
+        raise InputError(f"{p.name}: every pixel is constant over the {t} frames; there is no motion to analyse")
     stride = 1 if h * w <= MAX_PIXELS else int(math.ceil(math.sqrt(h * w / MAX_PIXELS)))
     sub = frames[:, ::stride, ::stride]
     hs, ws = sub.shape[1:3]
@@ -181,6 +183,9 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
     for key, name in (("lag", "delay τ (frames)"), ("dim", "dimension d")):
         s = summary[key]
         hist = ", ".join(f"{k}:{v}" for k, v in s["histogram"].items())
+        if s["median"] is None:
+            click.echo(f"{name:<17} none: every analysed channel is constant")
+            continue
         click.echo(f"{name:<17} min {s['min']}  median {s['median']:g}  max {s['max']}   histogram {hist}")
     click.echo(f"constant channels {summary['constant_channels']} of {hs * ws * c}")
     for ch in pix["channels"]:

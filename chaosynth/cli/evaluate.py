@@ -9,7 +9,7 @@ from pathlib import Path
 
 import click
 
-from chaosynth.cli.options import Progress, emit_json, force_option, info, json_option, quiet_option
+from chaosynth.cli.options import FPS, FiniteFloat, Progress, emit_json, force_option, info, json_option, quiet_option
 from chaosynth.errors import InputError, ParameterError
 
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
@@ -107,9 +107,9 @@ class _Stages:
 @click.option("--methods", default=None,
               help="Comma list of methods (default: all: kernel, lds, lds-stable, lds-noisefree, lds-det, pca-ar, "
                    "loop, last, video-texture).")
-@click.option("--train-fraction", type=float, default=0.67, show_default=True,
+@click.option("--train-fraction", type=FiniteFloat(), default=0.67, show_default=True,
               help="Held-out split: train on this share of the frames, predict the rest (strictly between 0 and 1).")
-@click.option("--length", type=float, default=3.0, show_default=True,
+@click.option("--length", type=FiniteFloat(), default=3.0, show_default=True,
               help="Long synthesis length as a multiple of the input length (> 1).")
 @click.option("--report", type=click.Path(file_okay=False), default=None,
               help="Write a folder with report.html, PNG plots and side-by-side clips.")
@@ -120,7 +120,7 @@ class _Stages:
 @click.option("--max-frames", type=click.IntRange(min=1), default=None, help="Use only the first N frames/samples.")
 @click.option("--asf", type=click.Path(dir_okay=False), default=None,
               help="AMC input: skeleton (default: beside INPUT, same stem or CMU subject prefix 07_01.amc -> 07.asf).")
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None,
+@click.option("--fps", type=FPS, default=None,
               help="Frame rate (default: the video's; 120 for AMC).")
 @click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
               help="Worker processes for the kernel model's patches (default: all cores).")
@@ -156,9 +156,9 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     from chaosynth.io.atomic import check_output
 
     t0 = time.perf_counter()
-    inp = Path(input)
-    if not inp.exists():
-        raise InputError(f"{inp}: no such file")
+    from chaosynth.io.paths import input_file
+
+    inp = input_file(input, folder_ok=True)
     names = parse_methods(methods)
     E.check_fraction(train_fraction)  # before any reading
     E.check_length(length)
@@ -238,8 +238,9 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
     from chaosynth.mocap.amc import read_amc
     from chaosynth.mocap.asf import read_asf
 
-    if not inp.is_file():
-        raise InputError(f"{inp}: no such file")
+    from chaosynth.io.paths import input_file
+
+    input_file(inp)
     if asf is not None:
         skel_path = Path(asf)
     else:
@@ -249,8 +250,7 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
             skel_path = inp.with_suffix(".asf")
         else:
             skel_path = find_skeleton(inp)
-    if not skel_path.is_file():
-        raise InputError(f"{skel_path}: no such file")
+    input_file(skel_path)
     d = command_defaults(ctx, "mocap")
     extra = {"standardize": d["standardize"]} if "standardize" in d else {}
     params = method_params(d, names, **extra)

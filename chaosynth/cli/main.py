@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import sys
-import tomllib
 from pathlib import Path
 
 import click
@@ -17,23 +16,10 @@ COMMANDS = ("analyze", "series", "texture", "mocap", "evaluate", "batch")
 def _load_config(ctx: click.Context, _param, value):
     if value is None:
         return None
-    p = Path(value)
-    try:
-        data = tomllib.loads(p.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise click.BadParameter(f"{p}: no such file") from None
-    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
-        raise click.BadParameter(f"{p}: not valid TOML ({exc})") from None
-    default_map = {}
-    for key, val in data.items():
-        if isinstance(val, dict):
-            default_map[key] = {k.replace("-", "_"): v for k, v in val.items()}
-        else:
-            raise click.BadParameter(
-                f"{p}: top-level key {key!r} must be a table named after a command, e.g. [texture]"
-            )
-    ctx.default_map = {**(ctx.default_map or {}), **default_map}
-    return p
+    from chaosynth.cli.config import load_config
+
+    ctx.default_map = {**(ctx.default_map or {}), **load_config(value)}
+    return Path(value)
 
 
 class _Group(click.Group):

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from chaosynth.cli.options import (
-    emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
+    FPS, FiniteFloat, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
 from chaosynth.errors import InputError
 
@@ -73,12 +73,12 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True,
               help="Total length of the output in frames (the input frames 0..START included).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Last input frame kept (default: the last).")
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=120.0, show_default=True,
+@click.option("--fps", type=FiniteFloat(min=0, min_open=True, max=100000.0), default=120.0, show_default=True,
               help="Frame rate of the motion (AMC files do not store it; CMU is 120).")
 @click.option("--bvh", type=click.Path(dir_okay=False), default=None, help="Also write the result as BVH.")
 @click.option("--render", type=click.Path(), default=None,
               help="Also draw a stick-figure video (.mp4, .gif, .avi, .mkv or a PNG folder).")
-@click.option("--render-fps", type=click.FloatRange(min=0, min_open=True), default=30.0, show_default=True,
+@click.option("--render-fps", type=FPS, default=30.0, show_default=True,
               help="Frame rate of the --render video; motion frames are subsampled to it.")
 @click.option("--size", default="480x360", show_default=True, help="--render size WIDTHxHEIGHT.")
 @click.option("--positions", type=click.Path(dir_okay=False), default=None,
@@ -157,11 +157,10 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
 
     from chaosynth.io.atomic import check_output
 
-    if not inp.is_file():
-        raise InputError(f"{inp}: no such file")
-    skel_path = Path(asf) if asf else find_skeleton(inp)
-    if not skel_path.is_file():
-        raise InputError(f"{skel_path}: no such file")
+    from chaosynth.io.paths import input_file
+
+    input_file(inp)
+    skel_path = input_file(Path(asf) if asf else find_skeleton(inp))
     out = Path(output) if output else default_output(inp, ".amc")
     if out.suffix.lower() != ".amc":
         raise InputError(f"output {out}: use the .amc extension (--bvh and --render write the other formats)")

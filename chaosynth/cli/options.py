@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import sys
 
 import click
@@ -22,6 +23,20 @@ def int_list(value: str | None, name: str) -> tuple[int, ...] | None:
         raise ParameterError(f"{name}: values must be integers >= 1, got {value!r}")
     return out
 
+
+class FiniteFloat(click.FloatRange):
+    """A float option that refuses ``nan`` and ``inf`` (and, like FloatRange, values out of range) at parsing."""
+
+    def convert(self, value, param, ctx):
+        rv = click.FLOAT.convert(value, param, ctx)
+        if not math.isfinite(rv):
+            self.fail(f"{value!r} is not a finite number", param, ctx)
+        return super().convert(rv, param, ctx)
+
+
+MAX_FPS = 1000.0  # frame rates above this are not a video's (and 1e30 overflows the containers' time bases)
+FPS = FiniteFloat(min=0, min_open=True, max=MAX_FPS)
+MAX_FRAMES_FACTOR = 10000.0  # batch --frames-factor: a 10 s clip becomes 28 hours
 
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress or summary on stderr.")
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
@@ -63,7 +78,7 @@ def model_options(f=None, **defaults):
                          help="kernel, or a baseline: lds, lds-stable, lds-noisefree, pca-ar, loop, last, video-texture."),
             click.option("--neighbours", "-k", type=click.IntRange(min=1), default=d["neighbours"], show_default=True,
                          help="N_n, neighbours per prediction."),
-            click.option("--bandwidth", "bandwidth", type=click.FloatRange(min=0, min_open=True), default=d["bandwidth"],
+            click.option("--bandwidth", "bandwidth", type=FiniteFloat(min=0, min_open=True), default=d["bandwidth"],
                          show_default=True,
                          help="Kernel bandwidth in units of the attractor's nearest-neighbour spacing (paper: 0.5)."),
             click.option("--kernel", type=click.Choice(["gaussian", "epanechnikov"]), default=d["kernel"], show_default=True),
@@ -71,7 +86,7 @@ def model_options(f=None, **defaults):
             click.option("--lag", default=None, help="Delay: one value or a comma list per channel (default: mutual information)."),
             click.option("--dim", default=None, help="Dimension: one value or a comma list (default: false nearest neighbours)."),
             click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default="fnn", show_default=True),
-            click.option("--pull", type=click.FloatRange(0, 1), default=d["pull"], show_default=True,
+            click.option("--pull", type=FiniteFloat(0, 1), default=d["pull"], show_default=True,
                          help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor."),
             click.option("--local-linear/--no-local-linear", default=d["local_linear"], show_default=True,
                          help="Local linear correction of the kernel average (beyond the paper)."),

@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from chaosynth.cli.options import (
-    texture_grid_options,
+    FPS, texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
 from chaosynth.errors import InputError
@@ -31,7 +31,7 @@ def default_output(inp: Path) -> Path:
                    "Default: <stem>.synth.<ext> next to INPUT.")
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True, help="Total length of the output in frames.")
 @texture_grid_options
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, help="Output frame rate (default: the input's).")
+@click.option("--fps", type=FPS, default=None, help="Output frame rate (default: the input's).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
 @click.option("--input-frames", type=click.IntRange(min=1), default=None,
               help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")

@@ -11,6 +11,7 @@ import numpy as np
 
 from chaosynth.errors import InputError, ParameterError
 from chaosynth.io.atomic import atomic_path
+from chaosynth.io.paths import input_file
 
 SERIES_SUFFIXES = (".csv", ".npy", ".txt", ".dat", ".tsv")
 
@@ -81,9 +82,7 @@ def read_series(path) -> Series:
         Missing file, unreadable content, ragged rows, non-numbers (with the line),
         NaN or infinite values.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise InputError(f"{p}: no such file")
+    p = input_file(path)
     if p.suffix.lower() == ".npy":
         try:
             arr = np.load(p, allow_pickle=False)
@@ -91,6 +90,9 @@ def read_series(path) -> Series:
             raise InputError(f"{p.name}: not a readable .npy array ({exc})") from None
         if arr.ndim == 1:
             arr = arr[:, None]
+        if np.iscomplexobj(arr):
+            raise InputError(f"{p.name}: complex values ({arr.dtype}); give real numbers (e.g. the real part and "
+                             "the imaginary part as two columns)")
         if arr.ndim != 2 or not np.issubdtype(arr.dtype, np.number):
             raise InputError(f"{p.name}: expected a numeric (T,) or (T, C) array, got {arr.dtype} {arr.shape}")
         s = Series(values=arr.astype(np.float64), names=[f"x{j}" for j in range(arr.shape[1])])

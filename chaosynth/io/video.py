@@ -50,6 +50,7 @@ import numpy as np
 
 from chaosynth.errors import InputError, ParameterError
 from chaosynth.io.atomic import atomic_path
+from chaosynth.io.paths import input_file
 from chaosynth.validation import positive_float, positive_int
 
 __all__ = [
@@ -405,10 +406,8 @@ def _open_source(path) -> _AVSource | _PNGSource:
         p = Path(path)
     except TypeError:
         raise ParameterError(f"path: expected a file or folder path, got {type(path).__name__}") from None
-    if p.is_dir():
+    if input_file(p, folder_ok=True).is_dir():
         return _PNGSource(p)
-    if not p.exists():
-        raise InputError(f"{p}: file not found")
     return _AVSource(p)
 
 
