@@ -9,7 +9,9 @@ from pathlib import Path
 
 import click
 
-from chaosynth.cli.options import FPS, FiniteFloat, Progress, emit_json, force_option, info, json_option, quiet_option
+from chaosynth.cli.options import (
+    FPS, FiniteFloat, Progress, emit_json, force_option, info, jobs_option, json_option, quiet_option,
+)
 from chaosynth.errors import InputError, ParameterError
 
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
@@ -122,8 +124,7 @@ class _Stages:
               help="AMC input: skeleton (default: beside INPUT, same stem or CMU subject prefix 07_01.amc -> 07.asf).")
 @click.option("--fps", type=FPS, default=None,
               help="Frame rate (default: the video's; 120 for AMC).")
-@click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
-              help="Worker processes for the kernel model's patches (default: all cores).")
+@jobs_option("Worker processes for the kernel model's patches (default: all cores; at most the core count).")
 @click.option("--scheduler", default=None,
               help="dask.distributed scheduler address for the kernel model's patches, or 'local' for a LocalCluster.")
 @quiet_option

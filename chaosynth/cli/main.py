@@ -42,10 +42,11 @@ class _Group(click.Group):
         return getattr(mod, "command")
 
     def invoke(self, ctx):
+        from chaosynth.cli.signals import signals_as_interrupts
         from chaosynth.io.atomic import command_scope
 
         try:
-            with command_scope():
+            with signals_as_interrupts(), command_scope():
                 return super().invoke(ctx)
         except ChaosynthError as exc:
             click.echo(f"Error: {exc}", err=True)
@@ -56,9 +57,13 @@ class _Group(click.Group):
         except OSError as exc:
             click.echo(f"Error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), err=True)
             ctx.exit(1)
-        except KeyboardInterrupt:
-            click.echo("Error: interrupted", err=True)
-            ctx.exit(130)
+        except KeyboardInterrupt as exc:
+            from chaosynth.cli.signals import Terminated
+
+            if not isinstance(exc, Terminated):
+                exc = Terminated(2)  # a KeyboardInterrupt raised by Python itself (SIGINT)
+            click.echo(f"Error: {exc.message}", err=True)
+            ctx.exit(exc.exit_code)
 
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["--help"], "max_content_width": 100})

@@ -38,6 +38,24 @@ MAX_FPS = 1000.0  # frame rates above this are not a video's (and 1e30 overflows
 FPS = FiniteFloat(min=0, min_open=True, max=MAX_FPS)
 MAX_FRAMES_FACTOR = 10000.0  # batch --frames-factor: a 10 s clip becomes 28 hours
 
+def _cap_jobs(_ctx, _param, value):
+    """--jobs above the core count is capped (more processes than cores only add overhead)."""
+    if value is None:
+        return None
+    from chaosynth.parallel import default_jobs
+
+    n = default_jobs()
+    if value > n:
+        click.echo(f"note: --jobs {value} is more than the {n} core(s) here; using {n}", err=True)
+        return n
+    return value
+
+
+def jobs_option(help_text: str = "Worker processes (default: all cores; at most the core count)."):
+    """``--jobs/-j``, capped at the number of cores with a note on stderr."""
+    return click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, callback=_cap_jobs, help=help_text)
+
+
 quiet_option = click.option("-q", "--quiet", is_flag=True, help="No progress or summary on stderr.")
 force_option = click.option("--force", is_flag=True, help="Overwrite an existing output.")
 json_option = click.option("--json", "as_json", is_flag=True, help="Print exactly one JSON object on stdout.")
@@ -53,8 +71,7 @@ def texture_grid_options(f):
         click.option("--patch", type=click.IntRange(min=2), default=25, show_default=True, help="Patch size (pixels)."),
         click.option("--overlap", type=click.IntRange(min=0), default=10, show_default=True,
                      help="Overlap of neighbouring patches, feathered (0 = the paper's tiling)."),
-        click.option("--jobs", "-j", type=click.IntRange(min=1), default=None,
-                     help="Worker processes (default: all cores)."),
+        jobs_option(),
         click.option("--scheduler", default=None,
                      help="dask.distributed scheduler address, or 'local' for a LocalCluster."),
         click.option("--gray", is_flag=True, help="Convert colour input to grey."),
