@@ -8,7 +8,7 @@ from pathlib import Path
 import click
 
 from chaosynth.cli.options import (
-    texture_grid_options,
+    FPS, texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
 from chaosynth.errors import InputError
@@ -33,7 +33,7 @@ def default_output(inp: Path) -> Path:
                    "Default: <stem>.synth.<ext> next to INPUT.")
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True, help="Total length of the output in frames.")
 @texture_grid_options
-@click.option("--fps", type=click.FloatRange(min=0, min_open=True), default=None, help="Output frame rate (default: the input's).")
+@click.option("--fps", type=FPS, default=None, help="Output frame rate (default: the input's).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
 @click.option("--input-frames", type=click.IntRange(min=1), default=None,
               help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")
@@ -59,8 +59,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     t_start = time.perf_counter()
     inp = Path(input)
     out = Path(output) if output else default_output(inp)
-    check_output(out, force=force, inputs=[inp])
-    output_kind(out)
+    check_output(out, force=force, inputs=[inp], directory=output_kind(out) == "png")
     if patch is not None and overlap is not None and overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize="none")

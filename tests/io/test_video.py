@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from chaosynth.errors import InputError, ParameterError
+from chaosynth.io.atomic import MARKER
 from chaosynth.io.video import (
     Clip,
     VideoWriter,
@@ -177,13 +178,14 @@ def test_png_folder_round_trip(tmp_path, rng):
     for kind, frames in (("c", _colour(rng)), ("g", _grey(rng))):
         out = tmp_path / f"frames_{kind}"
         write_video(out, frames, 25)
-        names = sorted(os.listdir(out))
+        names = sorted(n for n in os.listdir(out) if n != MARKER)
         assert names[0] == "frame_00000.png" and len(names) == frames.shape[0]
+        assert (out / MARKER).is_file()  # the folder is marked as chaosynth's, so --force may replace it
         clip = read_video(out)
         assert np.array_equal(clip.frames, frames)
     # trailing slash form, and the folder is replaced as a whole
     write_video(str(tmp_path / "frames_c") + "/", _grey(rng, t=2), 25)
-    assert len(os.listdir(tmp_path / "frames_c")) == 2
+    assert sorted(os.listdir(tmp_path / "frames_c")) == [MARKER, "frame_00000.png", "frame_00001.png"]
 
 
 def test_png_folder_sorted_numerically(tmp_path, rng):
@@ -353,3 +355,17 @@ def test_does_not_touch_shared_clip_copy(tmp_path, samples):
     before = copy.read_bytes()
     read_video(copy, max_frames=3)
     assert copy.read_bytes() == before
+
+
+@pytest.mark.parametrize("ext", [".avi", ".mkv", ".mp4"])
+def test_same_frames_give_the_same_bytes(tmp_path, ext):
+    """Byte-deterministic output, also for encodes repeated inside one process (libx264 mbtree was not)."""
+    rng = np.random.default_rng(0)
+    t = np.arange(40)[:, None, None, None]
+    x = np.arange(160)[None, None, :, None]
+    frames = (128 + 80 * np.sin(t / 5 + x / 9) + rng.normal(0, 20, (40, 120, 160, 3))).clip(0, 255).astype(np.uint8)
+    blobs = set()
+    for i in range(5):
+        write_video(tmp_path / f"v{i}{ext}", frames, 15)
+        blobs.add((tmp_path / f"v{i}{ext}").read_bytes())
+    assert len(blobs) == 1
