@@ -15,6 +15,7 @@ from threadpoolctl import threadpool_limits
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
+sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from chaosynth.embedding import estimate_embedding  # noqa: E402
 from chaosynth.embedding.fnn import false_nearest_neighbours  # noqa: E402
@@ -118,8 +119,52 @@ def laser():
     print(f"| persistence (repeat last value) | - | {r[1]:.3f} | {r[10]:.3f} |")
 
 
+def lag_rule():
+    """Strict first minimum of MI against the flat-bottom rule, and the forecast error of each."""
+    from series_data import benchmarks, score
+
+    print("\n| series (train; origins) | strict first minimum: lag, dim | NRMSE @1/@10/@50 "
+          "| flat-bottom rule: lag, dim | NRMSE @1/@10/@50 | persistence @1/@10/@50 |\n|---|---|---|---|---|---|")
+    for name, (x, ntr, orig) in benchmarks().items():
+        tr = x[:ntr, None]
+        cells = [f"{name} ({ntr}; {len(orig)})"]
+        for tol in (0.0, 2.0):
+            est = estimate_embedding(tr, flat_tol=tol, keep_curves=False)
+            p = make_predictor("kernel", local_linear=True, estimate=est).fit(tr)
+            r = score(lambda h, s: p.forecast_from(h[:, None], s)[:, 0], x, ntr, orig)
+            cells += [f"{est.lags[0]}, {est.dims[0]}", " / ".join(f"{v:.4f}" for v in r.values())]
+        r = score(lambda h, s: np.repeat(h[-1], s), x, ntr, orig)
+        cells.append(" / ".join(f"{v:.3f}" for v in r.values()))
+        print("| " + " | ".join(cells) + " |")
+
+
+def pixel_lags():
+    """Per-pixel lags of the 64x64 clips (100 frames) under the strict and the flat-bottom rule."""
+    from chaosynth.io.video import read_video
+
+    d = ROOT.parent / "shared" / "data" / "dynamic-textures" / "gpeyre-siims2014"
+    print("\n| clip (64x64 grey pixels) | strict: median lag (mean), median dim | flat-bottom rule: median lag "
+          "(mean), median dim | pixels whose lag / dim changed |\n|---|---|---|---|")
+    for f in sorted(d.glob("*.avi")):
+        fr = read_video(f, gray=True).frames[..., 0]
+        x = fr.reshape(fr.shape[0], -1).astype(float)
+        e0, e1 = (estimate_embedding(x, keep_curves=False, flat_tol=tol) for tol in (0.0, 2.0))
+        a = ~e0.constant
+        cells = [f"{f.stem} ({fr.shape[0]} frames)"]
+        for e in (e0, e1):
+            cells.append(f"{np.median(e.lags[a]):.0f} ({e.lags[a].mean():.2f}), {np.median(e.dims[a]):.0f}")
+        cells.append(f"{(e0.lags != e1.lags)[a].mean():.0%} / {(e0.dims != e1.dims)[a].mean():.0%}")
+        print("| " + " | ".join(cells) + " |")
+
+
+SECTIONS = {"speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
+
 if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser()
+    ap.add_argument("sections", nargs="*", default=list(SECTIONS), help=f"any of {list(SECTIONS)} (default all)")
+    args = ap.parse_args()
     with threadpool_limits(1):
-        speed()
-        fig5()
-        laser()
+        for sec in args.sections:
+            SECTIONS[sec]()

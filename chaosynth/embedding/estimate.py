@@ -84,6 +84,7 @@ def estimate_embedding(
     theiler=None,
     keep_curves: bool = True,
     fnn_max_ref: int | None = 128,
+    flat_tol: float = 2.0,
 ) -> EmbeddingEstimate:
     """Choose tau_i (first minimum of mutual information) and d_i (FNN or Cao).
 
@@ -112,6 +113,10 @@ def estimate_embedding(
         evenly spaced reference points per series (against all points), so the
         cost grows linearly, not quadratically, with the clip length.  None
         tests every point.
+    flat_tol : float
+        Flat-bottom tolerance of the lag rule, in units of the MI estimator's
+        noise (see :func:`chaosynth.embedding.mutual_info.choose_lag`); 0 is
+        the strict first minimum.
 
     Returns
     -------
@@ -134,7 +139,7 @@ def estimate_embedding(
         if not 2 <= ml <= t - 3:
             raise ParameterError(f"max_lag: must be between 2 and {t - 3} for {t} samples, got {ml}")
         mi = delayed_mutual_information(series, ml)
-        lc = choose_lag(mi, n_samples=t, bins=default_bins(t))
+        lc = choose_lag(mi, n_samples=t, bins=default_bins(t), flat_tol=flat_tol)
         lag_arr, lag_rules = lc.lags, lc.rules.astype(object)
     else:
         lag_arr, lag_rules = fixed_lags, np.full(c, "given", dtype=object)

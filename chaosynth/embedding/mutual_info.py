@@ -112,11 +112,23 @@ class LagChoice:
 
     lags: np.ndarray
     rules: np.ndarray
+    minima: np.ndarray | None = None
 
 
 def noise_floor(n_samples: int, bins: int) -> float:
     """Bias of the histogram MI estimator for independent samples, ``(B-1)^2 / 2n`` nats."""
     return (bins - 1) ** 2 / (2.0 * n_samples)
+
+
+def noise_sd(n_samples: int, bins: int) -> float:
+    """Standard deviation of the histogram MI estimator for independent samples.
+
+    ``2 n I`` is then chi-squared with ``(B-1)^2`` degrees of freedom, so ``I``
+    has mean :func:`noise_floor` and standard deviation ``(B-1) / (sqrt(2) n)``
+    nats: differences between lags smaller than a few of these are not resolved
+    by the estimator.
+    """
+    return (bins - 1) / (np.sqrt(2.0) * n_samples)
 
 
 def choose_lag(
@@ -127,6 +139,8 @@ def choose_lag(
     min_rise: float = 0.002,
     floor_factor: float = 1.5,
     decay: float = np.e,
+    flat_tol: float = 2.0,
+    flat_frac: float = 0.05,
 ) -> LagChoice:
     """Pick a lag per series from its mutual-information curve.
 
@@ -138,6 +152,18 @@ def choose_lag(
        and the curve rises after it by at least ``min_rise`` times its range
        ``I(1) - min I`` before falling below ``I(L)`` again.  The dips of a curve
        that only decays into the noise floor (Hénon x) fail this test.
+       A minimum at the end of a flat bottom is then moved to the *earliest*
+       lag ``L' <= L`` from which the curve stays within ``flat_tol`` times the
+       estimator's noise (:func:`noise_sd`) of ``I(L)`` up to ``L``: lags whose
+       information the estimator cannot tell apart from the minimum's are
+       equally good by this criterion, and the shortest keeps the delay vector
+       short (measured on Lorenz x: lag 17 instead of 20, 7x lower one-step
+       error; BENCHMARKS.md).  The band is at most ``flat_frac`` of the
+       curve's fall ``I(1) - min I``: a bottom is flat relative to the depth
+       of the curve, and on short noisy curves (100-frame pixel series, whose
+       noise band is 10-40% of the fall) the rule stays near the strict
+       minimum.  Needs ``n_samples``; ``flat_tol=0`` is the strict first
+       minimum.
     2. ``mi-decay``: otherwise the first lag where ``I(L) <= I(0) / decay``
        (the 1/e rule applied to mutual information), or the last lag.
     3. ``constant``: a constant series gets lag 1.
@@ -150,9 +176,16 @@ def choose_lag(
         Length of the series and boxes used, for the noise-floor test
         (``bins`` defaults to :func:`default_bins`).
 
+    flat_tol : float
+        Width of the flat-bottom band in units of :func:`noise_sd`.
+    flat_frac : float
+        Cap of the band as a fraction of the curve's fall.
+
     Returns
     -------
     LagChoice
+        ``minima`` holds the strict first minimum of every ``first-minimum``
+        series (its chosen lag, or later on a flat bottom); 0 elsewhere.
     """
     mi = np.atleast_2d(np.asarray(mi, dtype=np.float64))
     n, width = mi.shape
@@ -164,9 +197,12 @@ def choose_lag(
     rng = cur[:, :1] - cur.min(axis=1, keepdims=True)
     constant = mi[:, 0] <= 1e-12
     floor = 0.0
+    tol = 0.0
     if n_samples is not None:
         b = default_bins(n_samples) if bins is None else bins
         floor = floor_factor * noise_floor(n_samples, b)
+        tol = float(flat_tol) * noise_sd(n_samples, b)
+    minima = np.zeros(n, dtype=np.int64)
     is_min = np.zeros_like(cur, dtype=bool)
     is_min[:, 1:-1] = (cur[:, :-2] > cur[:, 1:-1]) & (cur[:, 1:-1] <= cur[:, 2:])
     # Rise after each candidate: the running max of the curve after L, up to the
@@ -184,7 +220,15 @@ def choose_lag(
         peak = np.where(mask, after, -np.inf).max(axis=1)
         ok = ((peak - cur[rows, j]) >= min_rise * rng[rows, 0]) & (cur[rows, j] > floor)
         good = rows[ok & (rng[rows, 0] > 0)]
-        lags[good] = j + 1
+        minima[good] = j + 1
+        if tol > 0 and good.size:
+            # earliest lag from which the curve stays within tol of the minimum
+            band = np.minimum(tol, flat_frac * rng[good])  # (g, 1)
+            out = cur[good, : j + 1] > cur[good, j : j + 1] + band
+            last_out = np.where(out.any(axis=1), j - np.argmax(out[:, ::-1], axis=1), -1)
+            lags[good] = last_out + 2
+        else:
+            lags[good] = j + 1
         rules[good] = "first-minimum"
         found[good] = True
     rest = ~found & ~constant
@@ -193,4 +237,4 @@ def choose_lag(
         hit = cur[rest] <= thr
         lags[rest] = np.where(hit.any(axis=1), hit.argmax(axis=1) + 1, cur.shape[1])
         rules[rest] = "mi-decay"
-    return LagChoice(lags=lags, rules=rules.astype(str))
+    return LagChoice(lags=lags, rules=rules.astype(str), minima=minima)

@@ -50,3 +50,50 @@ def test_bad_arguments_name_themselves():
         delayed_mutual_information(np.arange(10.0), 20)
     with pytest.raises(ParameterError, match="NaN"):
         delayed_mutual_information(np.array([1.0, np.nan, 2, 3, 4]), 2)
+
+
+def _lorenz_rk4(n, dt=0.01, transient=1000):
+    """Issue #13's protocol: RK4 from (1, 1, 1), 1,000 transient steps dropped."""
+    s = np.array([1.0, 1.0, 1.0])
+    out = np.empty(n)
+
+    def f(s):
+        return np.array([10 * (s[1] - s[0]), s[0] * (28 - s[2]) - s[1], s[0] * s[1] - 8 / 3 * s[2]])
+
+    for i in range(n + transient):
+        k1 = f(s)
+        k2 = f(s + dt / 2 * k1)
+        k3 = f(s + dt / 2 * k2)
+        k4 = f(s + dt * k3)
+        s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if i >= transient:
+            out[i - transient] = s[0]
+    return out
+
+
+def test_flat_bottom_moves_to_its_earliest_lag():
+    from chaosynth.embedding.mutual_info import noise_sd
+
+    n, b = 1000, 16
+    sd = noise_sd(n, b)
+    # lags 0..9: a decay into a flat bottom (lags 4..6 within 1 sd of the minimum at 6), then a rise
+    mi = np.array([3.0, 1.0, 0.6, 0.3 + 5 * sd, 0.3 + sd, 0.3 + 0.5 * sd, 0.3, 0.5, 0.7, 0.9])
+    strict = choose_lag(mi, n_samples=n, bins=b, flat_tol=0.0)
+    assert strict.lags[0] == 6 and strict.minima[0] == 6
+    flat = choose_lag(mi, n_samples=n, bins=b)  # default band: 2 sd
+    assert flat.lags[0] == 4 and flat.minima[0] == 6 and flat.rules[0] == "first-minimum"
+    assert choose_lag(mi, n_samples=n, bins=b, flat_tol=6.0, flat_frac=1.0).lags[0] == 3
+    # ... but never wider than flat_frac (5%) of the curve's fall I(1) - min I = 0.7
+    assert choose_lag(mi, n_samples=n, bins=b, flat_tol=6.0).lags[0] == 4
+    assert choose_lag(mi, n_samples=n, bins=b, flat_tol=6.0, flat_frac=0.5 * sd / 0.7).lags[0] == 5
+    # the band is measured in the estimator's noise: 10x the samples, a 10x narrower band
+    assert choose_lag(mi, n_samples=10 * n, bins=b, flat_tol=2.0 * 10).lags[0] == 4
+    assert choose_lag(mi, n_samples=10 * n, bins=b).lags[0] == 6
+
+
+def test_lorenz_issue_protocol_picks_17_not_20():
+    x = _lorenz_rk4(5000)
+    mi = delayed_mutual_information(x, 100)
+    assert choose_lag(mi, n_samples=x.size, flat_tol=0.0).lags[0] == 20  # the far end of the flat bottom
+    c = choose_lag(mi, n_samples=x.size)
+    assert c.lags[0] == 17 and c.minima[0] == 20
