@@ -153,8 +153,8 @@ def choose_lag(
        ``I(1) - min I`` before falling below ``I(L)`` again.  The dips of a curve
        that only decays into the noise floor (Hénon x) fail this test.
        A minimum at the end of a flat bottom is then moved to the *earliest*
-       lag ``L' <= L`` from which the curve stays within ``flat_tol`` times the
-       estimator's noise (:func:`noise_sd`) of ``I(L)`` up to ``L``: lags whose
+       lag ``L' <= L`` with ``I(L') <= I(L) + band``, ``band = flat_tol`` times
+       the estimator's noise (:func:`noise_sd`): lags whose
        information the estimator cannot tell apart from the minimum's are
        equally good by this criterion, and the shortest keeps the delay vector
        short (measured on Lorenz x: lag 17 instead of 20, 7x lower one-step
@@ -222,11 +222,10 @@ def choose_lag(
         good = rows[ok & (rng[rows, 0] > 0)]
         minima[good] = j + 1
         if tol > 0 and good.size:
-            # earliest lag from which the curve stays within tol of the minimum
+            # earliest lag whose information is within the band of the minimum's
             band = np.minimum(tol, flat_frac * rng[good])  # (g, 1)
-            out = cur[good, : j + 1] > cur[good, j : j + 1] + band
-            last_out = np.where(out.any(axis=1), j - np.argmax(out[:, ::-1], axis=1), -1)
-            lags[good] = last_out + 2
+            inside = cur[good, : j + 1] <= cur[good, j : j + 1] + band
+            lags[good] = np.argmax(inside, axis=1) + 1
         else:
             lags[good] = j + 1
         rules[good] = "first-minimum"

@@ -91,9 +91,10 @@ def test_flat_bottom_moves_to_its_earliest_lag():
     assert choose_lag(mi, n_samples=10 * n, bins=b).lags[0] == 6
 
 
-def test_lorenz_issue_protocol_picks_17_not_20():
-    x = _lorenz_rk4(5000)
+@pytest.mark.parametrize("n", [5000, 10_000])
+def test_lorenz_issue_protocol_picks_17_not_20(n):
+    x = _lorenz_rk4(n)
     mi = delayed_mutual_information(x, 100)
-    assert choose_lag(mi, n_samples=x.size, flat_tol=0.0).lags[0] == 20  # the far end of the flat bottom
-    c = choose_lag(mi, n_samples=x.size)
+    assert choose_lag(mi, n_samples=n, flat_tol=0.0).lags[0] == 20  # the far end of the flat bottom
+    c = choose_lag(mi, n_samples=n)
     assert c.lags[0] == 17 and c.minima[0] == 20
