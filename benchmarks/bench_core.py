@@ -39,14 +39,16 @@ def speed():
     rows = []
     t, _ = best_of(lambda: delayed_mutual_information(x, 100))
     rows.append(("MI, lags 0..100, Lorenz x 10,000 samples", t))
-    t, _ = best_of(lambda: false_nearest_neighbours(x, 17, 10), repeat=3)
-    rows.append(("FNN, d 1..10, Lorenz x 10,000 samples (kd-tree path)", t))
+    t, _ = best_of(lambda: false_nearest_neighbours(x, 17, 10), repeat=7)
+    rows.append(("FNN, d 1..10, Lorenz x 10,000 samples, lag 17 (kd-tree path, default Theiler window 17)", t))
+    t, _ = best_of(lambda: false_nearest_neighbours(x, 17, 10, theiler=0), repeat=7)
+    rows.append(("same with theiler=0", t))
     px = np.random.default_rng(0).standard_normal((4096, 100)).cumsum(axis=1)
 
     def pixels():
         return estimate_embedding(px.T, keep_curves=False)
 
-    t, est = best_of(pixels, repeat=3)
+    t, est = best_of(pixels, repeat=5)
     rows.append(("lag + dimension of 4,096 series x 100 samples (random walks, a 64x64 clip's pixels)", t))
     from chaosynth.io.video import read_video
 
@@ -54,7 +56,7 @@ def speed():
     if clip.exists():
         fr = read_video(clip, gray=True).frames[..., 0]
         real = fr.reshape(fr.shape[0], -1).astype(float)
-        t, _ = best_of(lambda: estimate_embedding(real, keep_curves=False), repeat=3)
+        t, _ = best_of(lambda: estimate_embedding(real, keep_curves=False), repeat=5)
         rows.append(("lag + dimension of the 4,096 pixels of fire5 (64x64, 100 frames)", t))
     a = np.random.default_rng(1).standard_normal((500, 3000))
     t1, _ = best_of(lambda: knn(a, a, 10))
@@ -157,7 +159,44 @@ def pixel_lags():
         print("| " + " | ".join(cells) + " |")
 
 
-SECTIONS = {"speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
+def startup():
+    """Import time of chaosynth.embedding and wall time of `chaosynth series` on a 1,000-sample CSV."""
+    import subprocess
+    import tempfile
+
+    from series_data import lorenz
+
+    env = {**__import__("os").environ, "PYTHONPATH": str(ROOT), "OPENBLAS_NUM_THREADS": "1"}
+    py = sys.executable
+
+    def wall(args, repeat=7, env=env):
+        ts = []
+        for _ in range(repeat):
+            t0 = time.perf_counter()
+            subprocess.run([py, *args], env=env, check=True, capture_output=True)
+            ts.append(time.perf_counter() - t0)
+        return min(ts), float(np.median(ts))
+
+    with tempfile.TemporaryDirectory() as tmp:
+        csv = Path(tmp) / "lorenz1000.csv"
+        np.savetxt(csv, lorenz(1000)[:, None], delimiter=",", header="x", comments="")
+        rows = [
+            ("python -c 'import numpy'", wall(["-c", "import numpy"])),
+            ("python -c 'import chaosynth.embedding'", wall(["-c", "import chaosynth.embedding"])),
+            ("chaosynth series lorenz1000.csv --steps 100 -o out.csv (start-up included)",
+             wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o", str(Path(tmp) / "o.csv"),
+                   "--force", "-q"])),
+        ]
+        env_all = {k: v for k, v in env.items() if k != "OPENBLAS_NUM_THREADS"}
+        rows.append(("same, OPENBLAS_NUM_THREADS unset (OpenBLAS starts its thread pool at import)",
+                     wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o",
+                           str(Path(tmp) / "o.csv"), "--force", "-q"], env=env_all)))
+    print("\n| command | wall s, best of 7 | median |\n|---|---|---|")
+    for name, (b, med) in rows:
+        print(f"| `{name}` | {b:.3f} | {med:.3f} |")
+
+
+SECTIONS = {"startup": startup, "speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
 
 if __name__ == "__main__":
     import argparse

@@ -21,7 +21,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 from chaosynth.errors import ParameterError
 from chaosynth.validation import as_series
@@ -29,6 +28,11 @@ from chaosynth.validation import as_series
 DIM_RULES = ("fnn-threshold", "fnn-minimum", "cao-saturation", "cao-maximum", "constant", "too-short")
 
 _CHUNK_ELEMENTS = 1_500_000  # float32 per (n, T, T) block: ~6 MB, cache-friendly
+# kd-tree sweep: the first query asks for self + 2 neighbours (on Lorenz x the first neighbour outside
+# the Theiler window is the nearest one for over half the points, among the first 3 for 90%), then x8
+# for the points still without one.  Exact ties are resolved as the tree orders them.
+_TREE_K0, _TREE_GROWTH = 3, 8
+_FULL_CHUNK_ELEMENTS = 320_000  # the same for the flat all-points sweep: ~32 series of 100 samples (measured best)
 
 
 @dataclass(frozen=True)
@@ -127,14 +131,9 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
 
     full = ref.size == m0
     if full:
-        # every point is a reference: precompute e[i, j] once; dimension d adds
-        # the shifted view e[i + s, j + s]
-        e = xf[:, :, None] - xf[:, None, :]
-        e = np.square(e, out=e) if norm == "euclidean" else np.abs(e, out=e)
+        return _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scale, out_a, out_b)
 
     def pair_terms(shift: int, rr: np.ndarray, m: int) -> np.ndarray:
-        if full:
-            return e[:, shift : shift + rr.size, shift : shift + m]
         tv = xf[:, rr + shift, None] - xf[:, None, shift : shift + m]
         return np.square(tv, out=tv) if norm == "euclidean" else np.abs(tv, out=tv)
 
@@ -171,16 +170,86 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
                 keep = ~(frac < stop_below)
                 if not keep.all():
                     alive, dist, xf = alive[keep], dist[keep], xf[keep]
-                    if full:
-                        e = e[keep]
         else:
             out_a[alive, d - 1] = ed
             out_b[alive, d - 1] = estar
     return out_a, out_b
 
 
+def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scale, out_a, out_b):
+    """:func:`_sweep_dense` when every point is a reference, on flat shifted tables.
+
+    The pair terms ``e[i, j]`` of all T samples are stored row-major with row
+    length T, and so is the distance table ``D[i, j]`` (rows ``i < T - tau``).
+    Going from d to d+1 adds ``e[i + s, j + s]``, ``s = d tau``: in flat
+    indices ``p = i T + j`` that is ``e_flat[p + s (T + 1)]``, so every
+    dimension is *one contiguous add* of the two flat tables instead of a
+    strided add over short rows (which cost 4x more per element).  Columns
+    ``j >= T - d tau`` receive terms from the wrong row, but they are +inf by
+    then (set when those points drop out) and stay +inf.  Every distance is the
+    same float32 sum, in the same order, as in the strided version, and the
+    ``argmin`` over a full row is the ``argmin`` over its admissible columns
+    (the rest are +inf), so the results are identical.
+    """
+    n, t = x.shape
+    m0 = t - lag
+    e = xf[:, :, None] - xf[:, None, :]
+    e = np.square(e, out=e) if norm == "euclidean" else np.abs(e, out=e)
+    i0 = np.arange(m0)[:, None]
+    j0 = np.arange(t)[None, :]
+    pen = np.where((np.abs(i0 - j0) <= theiler) | (j0 >= m0), np.float32(np.inf), np.float32(0))
+    dist = e[:, :m0, :] + pen  # (n, m0, t)
+    alive = np.arange(n)
+    done = np.zeros(n, dtype=bool)  # stopped but not yet compacted away
+    m_prev = m0
+    for d in range(1, max_dim + 1):
+        m = t - d * lag
+        if m < 2 or alive.size == 0 or done.all():
+            break
+        if d > 1:
+            off = (d - 1) * lag * (t + 1)
+            span = m * t  # rows still queried: i < m
+            df = dist.reshape(dist.shape[0], -1)
+            ef = e.reshape(e.shape[0], -1)
+            if norm == "euclidean":
+                np.add(df[:, :span], ef[:, off : off + span], out=df[:, :span])
+            else:
+                np.maximum(df[:, :span], ef[:, off : off + span], out=df[:, :span])
+        dist[:, :, m:m_prev] = np.inf  # points without a (d+1)-th coordinate
+        m_prev = m
+        rows = dist[:, :m, :]  # columns >= m are +inf
+        cand = rows if norm == "euclidean" else np.where(rows > 0, rows, np.inf)
+        nn = cand.argmin(axis=2)
+        nd = np.take_along_axis(rows, nn[:, :, None], axis=2)[:, :, 0].astype(np.float64)
+        # A series with a point that has no admissible neighbour is too short
+        # for d (the same for every series of the batch under the Euclidean norm;
+        # under Cao's, which skips duplicates, it depends on the series: stop only
+        # those, so that results never depend on which series share a batch).
+        done = done | ~np.isfinite(nd).all(axis=1)
+        if done.all():
+            break
+        xa = x[alive]
+        with np.errstate(invalid="ignore"):
+            frac, ed, estar = _stats(xa, lag, d, m, nn, nd, norm, scale[alive], rtol, atol)
+        if norm == "euclidean":
+            out_a[alive[~done], d - 1] = frac[~done]
+            if stop_below is not None:
+                stop = (frac < stop_below) | done
+                if 4 * stop.sum() >= stop.size:  # compact once a quarter has stopped
+                    keep = ~stop
+                    alive, dist, e = alive[keep], dist[keep], e[keep]
+                    done = np.zeros(alive.size, dtype=bool)
+                else:
+                    done = stop  # still computed (cheaper than copying the tables), not stored
+        else:
+            out_a[alive[~done], d - 1] = ed[~done]
+            out_b[alive[~done], d - 1] = estar[~done]
+    return out_a, out_b
+
+
 def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers=1):
     """kd-tree sweep for one long series."""
+    from scipy.spatial import cKDTree  # imported here: 0.3 s of start-up for every other caller
     t = x1.size
     out_a = np.full(max_dim, np.nan)
     out_b = np.full(max_dim, np.nan)
@@ -195,9 +264,9 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
         nn = np.full(m, -1)
         nd = np.zeros(m)
         todo = np.arange(m)
-        k = min(m, theiler // 2 + 4)
+        k = min(m, _TREE_K0)
         while todo.size:
-            dd, ii = tree.query(pts[todo], k=k, p=p, workers=workers)
+            dd, ii = tree.query(pts[todo] if todo.size < m else pts, k=k, p=p, workers=workers)
             dd = np.atleast_2d(dd.reshape(todo.size, -1))
             ii = np.atleast_2d(ii.reshape(todo.size, -1))
             ok = np.abs(ii - todo[:, None]) > theiler
@@ -205,13 +274,14 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
                 ok &= dd > 0
             got = ok.any(axis=1)
             first = ok.argmax(axis=1)
-            sel = todo[got]
-            nn[sel] = ii[got, first[got]]
-            nd[sel] = dd[got, first[got]]
+            g = np.flatnonzero(got)
+            sel = todo[g]
+            nn[sel] = ii[g, first[g]]
+            nd[sel] = dd[g, first[g]]
             todo = todo[~got]
             if k >= m:
                 break
-            k = min(m, 2 * k)
+            k = min(m, _TREE_GROWTH * k)
         valid = nn >= 0
         if not valid.all():
             nn = np.where(valid, nn, 0)
@@ -238,7 +308,8 @@ def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit, m
         return out_a, out_b
     for key in sorted(set(zip(lags.tolist(), th.tolist()))):
         members = np.flatnonzero((lags == key[0]) & (th == key[1]))
-        chunk = max(1, _CHUNK_ELEMENTS // (t * t))
+        full = max_ref is None or t - key[0] <= max_ref
+        chunk = max(1, (_FULL_CHUNK_ELEMENTS if full else _CHUNK_ELEMENTS) // (t * t))
         for c in range(0, members.size, chunk):
             sel = members[c : c + chunk]
             a, b = _sweep_dense(x[sel], key[0], max_dim, key[1], norm, rtol, atol, stop_below, max_ref)

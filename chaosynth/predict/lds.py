@@ -26,7 +26,6 @@ Registered names
 from __future__ import annotations
 
 import numpy as np
-from scipy.linalg import schur
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
@@ -56,6 +55,7 @@ def clip_spectral_radius(a: np.ndarray, max_radius: float = 0.999) -> np.ndarray
     a = np.asarray(a, dtype=np.float64)
     if a.size == 0:
         return a.copy()
+    from scipy.linalg import schur  # lazy: scipy.linalg is 0.2 s of CLI start-up
     tm, z = schur(a, output="real")
     n = tm.shape[0]
     i = 0

@@ -16,7 +16,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.linalg import solve_toeplitz
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
@@ -146,6 +145,7 @@ def _ar_yule_walker(s: np.ndarray, order: int) -> tuple[np.ndarray, float]:
     r = np.array([sc[: t - k] @ sc[k:] / t for k in range(order + 1)])
     if r[0] <= 0:
         return np.zeros(order), 0.0
+    from scipy.linalg import solve_toeplitz  # lazy: scipy.linalg is 0.2 s of CLI start-up
     a = solve_toeplitz(r[:order], r[1:])
     return a, float(max(r[0] - a @ r[1:], 0.0))
 

@@ -64,3 +64,44 @@ def test_duplicates_and_constant_series_give_no_nan():
     est = estimate_embedding(np.vstack([const, periodic[None, :100]]).T)
     assert est.constant.tolist() == [True, False]
     assert est.dims[0] == 1 and est.dim_rules[0] == "constant"
+
+
+def _fnn_brute(x, lag, max_dim, theiler, rtol=10.0, atol=2.0):
+    """Kennel's test written out directly: float64, one dimension at a time."""
+    t = x.size
+    out = np.full(max_dim, np.nan)
+    sd = x.std()
+    for d in range(1, max_dim + 1):
+        m = t - d * lag
+        if m < 2:
+            break
+        v = np.stack([x[k * lag : k * lag + m] for k in range(d)], axis=1)
+        d2 = ((v[:, None, :] - v[None, :, :]) ** 2).sum(axis=2)
+        d2[np.abs(np.arange(m)[:, None] - np.arange(m)[None, :]) <= theiler] = np.inf
+        nn = d2.argmin(axis=1)
+        r2 = d2[np.arange(m), nn]
+        delta = np.abs(x[d * lag : d * lag + m] - x[d * lag + nn])
+        eps2 = (1e-6 * sd) ** 2
+        out[d - 1] = np.mean((delta**2 > rtol**2 * (r2 + eps2)) | (r2 + delta**2 > (atol * sd) ** 2))
+    return out
+
+
+@pytest.mark.parametrize("lag,theiler", [(1, 1), (3, 3), (2, 0), (5, 9)])
+def test_batched_sweep_matches_kennels_test_written_out(rng, lag, theiler):
+    x = rng.standard_normal((40, 100)).cumsum(axis=1)
+    got = false_nearest_neighbours(x, lag, 8, theiler=theiler)
+    stopped = false_nearest_neighbours(x, lag, 8, theiler=theiler, stop_below=0.3)
+    for i in range(40):
+        np.testing.assert_array_equal(got[i], _fnn_brute(x[i], lag, 8, theiler))
+        ok = ~np.isnan(stopped[i])
+        np.testing.assert_array_equal(stopped[i, ok], got[i, ok])
+        below = np.flatnonzero(got[i] < 0.3)
+        assert ok.sum() == (below[0] + 1 if below.size else np.isfinite(got[i]).sum())
+
+
+def test_cao_of_a_series_does_not_depend_on_its_batch(rng):
+    x = rng.standard_normal((6, 100)).cumsum(axis=1)
+    alone = cao_curves(x, 2, 8)[0]
+    with_const = cao_curves(np.vstack([np.full((1, 100), 2.0), x]), 2, 8)[0]
+    np.testing.assert_array_equal(with_const[1:], alone)
+    assert np.isfinite(alone[:, :5]).all()
