@@ -183,20 +183,61 @@ def startup():
         rows = [
             ("python -c 'import numpy'", wall(["-c", "import numpy"])),
             ("python -c 'import chaosynth.embedding'", wall(["-c", "import chaosynth.embedding"])),
-            ("chaosynth series lorenz1000.csv --steps 100 -o out.csv (start-up included)",
+            ("chaosynth series lorenz1000.csv --steps 100 -o out.csv --select mi-fnn (start-up included)",
              wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o", str(Path(tmp) / "o.csv"),
-                   "--force", "-q"])),
+                   "--force", "-q", "--select", "mi-fnn"])),
         ]
         env_all = {k: v for k, v in env.items() if k != "OPENBLAS_NUM_THREADS"}
         rows.append(("same, OPENBLAS_NUM_THREADS unset (OpenBLAS starts its thread pool at import)",
                      wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o",
-                           str(Path(tmp) / "o.csv"), "--force", "-q"], env=env_all)))
-    print("\n| command | wall s, best of 7 | median |\n|---|---|---|")
+                           str(Path(tmp) / "o.csv"), "--force", "-q", "--select", "mi-fnn"], env=env_all)))
+        rows.append(("same with the default --select skill (and N_n, h)",
+                     wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o",
+                           str(Path(tmp) / "o.csv"), "--force", "-q"], repeat=3)))
+    print("\n| command | wall s, best of 7 (3 for skill) | median |\n|---|---|---|")
     for name, (b, med) in rows:
         print(f"| `{name}` | {b:.3f} | {med:.3f} |")
 
 
-SECTIONS = {"startup": startup, "speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
+def skill():
+    """MI/FNN choice against skill-based selection (and with N_n, h), on the series benchmarks."""
+    from series_data import benchmarks, score
+
+    from chaosynth.embedding.skill import select_by_skill
+
+    opts = dict(local_linear=True)  # the series command's model
+    print("\n| series | selection | lag, dim (N_n, h) | held-out error | NRMSE @1 / @10 / @50 | selection s |"
+          "\n|---|---|---|---|---|---|")
+    gm = {False: [], True: []}
+    for name, (x, ntr, orig) in benchmarks().items():
+        tr = x[:ntr, None]
+        t0 = time.perf_counter()
+        base = estimate_embedding(tr, keep_curves=False)
+        t_base = time.perf_counter() - t0
+        p = make_predictor("kernel", estimate=base, **opts).fit(tr)
+        r0 = score(lambda h, s: p.forecast_from(h[:, None], s)[:, 0], x, ntr, orig)
+        rows = []
+        for kh in (False, True):
+            t0 = time.perf_counter()
+            sel = select_by_skill(tr, estimate=base, tune_kh=kh, model_options=opts)
+            ts = time.perf_counter() - t0 + t_base
+            p = make_predictor("kernel", estimate=sel.estimate, **{**opts, "neighbours": sel.neighbours,
+                                                                   "bandwidth": sel.bandwidth}).fit(tr)
+            r = score(lambda h, s: p.forecast_from(h[:, None], s)[:, 0], x, ntr, orig)
+            gm[kh] += [np.log(r[h] / r0[h]) for h in r]
+            rows.append(("skill, N_n and h too" if kh else "skill", sel, r, ts))
+        print(f"| {name} | MI + FNN | {base.lags[0]}, {base.dims[0]} (8, 0.5) | {rows[0][1].base_score:.4f} | "
+              + " / ".join(f"{v:.4f}" for v in r0.values()) + f" | {t_base:.2f} |")
+        for label, sel, r, ts in rows:
+            print(f"| | {label} | {sel.estimate.lags[0]}, {sel.estimate.dims[0]} ({sel.neighbours}, {sel.bandwidth:g}) | "
+                  f"{sel.score:.4f} | " + " / ".join(f"{v:.4f}" for v in r.values()) + f" | {ts:.2f} |")
+    for kh, v in gm.items():
+        won = sum(1 for u in v if u < 0)
+        print(f"\n{'skill + N_n, h' if kh else 'skill'} against MI + FNN: geometric mean of the NRMSE ratios "
+              f"{np.exp(np.mean(v)):.2f}, lower in {won} of {len(v)} (series, horizon) cells")
+
+
+SECTIONS = {"skill": skill, "startup": startup, "speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
 
 if __name__ == "__main__":
     import argparse

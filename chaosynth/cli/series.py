@@ -9,7 +9,34 @@ import click
 import numpy as np
 
 from chaosynth.cli.options import emit_json, force_option, info, json_option, model_options, predict_params, quiet_option
+from chaosynth.embedding.skill import SELECT_METHODS, SERIES_SELECT, SERIES_TUNE_KH
 from chaosynth.errors import InputError
+
+#: The series command's own model defaults (also used by ``analyze`` for its skill selection).
+SERIES_MODEL = dict(local_linear=True)
+
+select_option = click.option(
+    "--select", type=click.Choice(SELECT_METHODS), default=None,
+    help=f"Lag and dimension by mutual information + FNN, or by held-out forecast skill near that choice "
+         f"(default: {SERIES_SELECT}, or mi-fnn when --lag/--dim are given).")
+tune_kh_option = click.option(
+    "--tune-kh/--no-tune-kh", default=SERIES_TUNE_KH, show_default=True,
+    help="With --select skill: also choose --neighbours and --bandwidth by skill (unless given).")
+
+
+def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) -> str:
+    """The explicit method, else skill unless lags/dims are fixed, the model is a baseline or the series too short."""
+    from chaosynth.embedding.skill import enough_samples
+
+    if select is not None:
+        return select
+    return "mi-fnn" if fixed or not kernel or not enough_samples(n_samples) else SERIES_SELECT
+
+
+def _given(name: str) -> bool:
+    ctx = click.get_current_context(silent=True)
+    # given on the command line, by the environment or by a --config file
+    return ctx is not None and ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
 from chaosynth.io.atomic import check_output
 from chaosynth.io.series import read_series, write_series
 
@@ -32,11 +59,13 @@ def load_for_model(path: str, *, min_length: int = 8):
 @click.argument("input", type=click.Path(dir_okay=False))
 @click.option("--steps", "-n", type=click.IntRange(min=1), required=True, help="New samples to forecast.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows.")
-@model_options(local_linear=True)
+@model_options(**SERIES_MODEL)
+@select_option
+@tune_kh_option
 @quiet_option
 @force_option
 @json_option
-def command(input, steps, output, quiet, force, as_json, **kw):
+def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     """Forecast STEPS new samples of every channel of INPUT jointly.
 
     INPUT is CSV (header optional, one column per channel), NPY, or whitespace
@@ -48,9 +77,20 @@ def command(input, steps, output, quiet, force, as_json, **kw):
     if out.suffix.lower() not in (".csv", ".npy", ".txt"):
         raise InputError(f"output {out}: use a .csv, .npy or .txt extension")
     s, constant = load_for_model(input)
+    select = resolve_select(select, fixed=params.lags is not None or params.dims is not None,
+                            n_samples=s.values.shape[0], kernel=params.method == "kernel")
     for name in constant:
         info(f"note: channel {name} is constant; it is carried unchanged", quiet)
-    model = params.build().fit(s.values)
+    if select == "skill" and params.method != "kernel":
+        raise InputError(f"--select skill needs --method kernel (got {params.method})")
+    if select == "skill" and (params.lags is not None or params.dims is not None):
+        raise InputError("--select skill chooses the lag and dimension: do not also give --lag or --dim")
+    tune_kh = tune_kh and not (_given("neighbours") or _given("bandwidth"))
+    if select == "skill":
+        info("choosing lag and dimension by held-out forecast skill...", quiet)
+        model = params.build(select="skill", select_options={"tune_kh": tune_kh}).fit(s.values)
+    else:
+        model = params.build().fit(s.values)
     new = model.forecast(steps)
     write_series(out, np.vstack([s.values, new]), s.names, header=s.has_header)
     summary = {"input": str(input), "output": str(out), "rows_in": int(s.values.shape[0]), "steps": steps,
@@ -62,6 +102,11 @@ def command(input, steps, output, quiet, force, as_json, **kw):
         ]
         summary["neighbours"] = int(model.neighbours_) if getattr(model, "layout_", None) is not None else None
         summary["bandwidth"] = float(model.bandwidth_) if getattr(model, "layout_", None) is not None else None
+        summary["select"] = select
+        sel = getattr(model, "selection_", None)
+        if sel is not None:
+            summary["selection"] = sel.summary()
+            info(selection_line(sel), quiet)
         cap = getattr(model, "cap_", None)
         if cap is not None and cap.n_capped:
             summary["span_capped_channels"] = cap.n_capped
@@ -70,3 +115,13 @@ def command(input, steps, output, quiet, force, as_json, **kw):
         emit_json(summary)
     else:
         info(f"wrote {out} ({s.values.shape[0]} input + {steps} forecast rows) in {summary['seconds']} s", quiet)
+
+
+def selection_line(sel) -> str:
+    """One line: both choices and their held-out errors."""
+    def fmt(est):
+        return ", ".join(f"{int(l)}/{int(d)}" for l, d in zip(est.lags, est.dims))
+
+    return (f"lag/dim by MI+FNN {fmt(sel.base)} (held-out error {sel.base_score:.4g}); by skill {fmt(sel.estimate)}, "
+            f"N_n {sel.neighbours}, h {sel.bandwidth:g} (held-out error {sel.score:.4g}); "
+            f"{sel.n_origins} origins x {sel.horizon} steps in the last {sel.n_validation} samples")

@@ -31,6 +31,7 @@ import numpy as np
 
 from chaosynth.embedding.delay import DelayLayout, cap_layout, embed
 from chaosynth.embedding.estimate import EmbeddingEstimate, estimate_embedding
+from chaosynth.embedding.skill import MODEL_SELECT, SELECT_METHODS
 from chaosynth.errors import ParameterError
 from chaosynth.neighbours import pairwise_sq_dists, smallest_k
 from chaosynth.predict.base import check_start, check_steps, register
@@ -168,6 +169,15 @@ class KernelPredictor:
         remembers (1: only the last one).  With a long ``stall_window`` (to
         force long loops through the training data) a larger memory keeps a
         state that has just jumped back from flipping to the rows it left.
+    select : {"mi-fnn", "skill"}
+        How lags and dimensions are chosen when neither they nor ``estimate``
+        are given: mutual information and FNN/Cao, or held-out forecast skill
+        of this same model near that choice
+        (:func:`chaosynth.embedding.skill.select_by_skill`; the result is kept
+        as ``selection_``).
+    select_options : dict, optional
+        Keyword options of ``select_by_skill`` (``tune_kh=True`` also chooses
+        ``neighbours`` and ``bandwidth``; ``validation``, ``horizon``, ...).
     """
 
     name = "kernel"
@@ -200,6 +210,8 @@ class KernelPredictor:
         stall_window: int = 2,
         stall_memory: int = 1,
         seed: int = 0,
+        select: str = MODEL_SELECT,
+        select_options: dict | None = None,
     ):
         self.neighbours = positive_int(neighbours, "neighbours")
         self.bandwidth = positive_float(bandwidth, "bandwidth")
@@ -230,6 +242,17 @@ class KernelPredictor:
         self.stall_window = int(stall_window)
         self.stall_memory = positive_int(stall_memory, "stall_memory")
         self.seed = seed
+        if select not in SELECT_METHODS:
+            raise ParameterError(f"select: must be one of {SELECT_METHODS}, got {select!r}")
+        self.select = select
+        self.select_options = dict(select_options or {})
+
+    def model_options(self) -> dict:
+        """The settings of the model itself (what skill selection fits for each candidate)."""
+        names = ("neighbours", "bandwidth", "kernel", "univariate", "consistent", "pull", "auto", "standardize",
+                 "clip", "max_span_fraction", "theiler", "branch", "local_linear", "ridge", "no_stall",
+                 "stall_window", "stall_memory", "seed")
+        return {k: getattr(self, k) for k in names}
 
     # ------------------------------------------------------------------ fit
     def fit(self, x) -> "KernelPredictor":
@@ -239,6 +262,20 @@ class KernelPredictor:
         self.n_frames_, self.n_channels_ = t, c
         self.x_ = x
         est = self.estimate
+        self.selection_ = None
+        k_fit, h_fit = self.neighbours, self.bandwidth
+        if est is None and self.select == "skill":
+            if self.lags is not None or self.dims is not None:
+                raise ParameterError("select='skill' chooses the lags and dimensions: do not also give lags or dims")
+            from chaosynth.embedding.skill import select_by_skill
+
+            sel = select_by_skill(
+                x, max_lag=self.max_lag, max_dim=self.max_dim, dim_method=self.dim_method,
+                fnn_threshold=self.fnn_threshold, model_options=self.model_options(), **self.select_options,
+            )
+            self.selection_ = sel
+            est = sel.estimate
+            k_fit, h_fit = sel.neighbours, sel.bandwidth
         if est is None:
             est = estimate_embedding(
                 x, lags=self.lags, dims=self.dims, max_lag=self.max_lag, max_dim=self.max_dim,
@@ -270,7 +307,7 @@ class KernelPredictor:
             pad = self.clip * (hi - lo)
             self.lo_, self.hi_ = lo - pad, hi + pad
         layout = DelayLayout(est.lags[active], est.dims[active])
-        min_rows = min(t - 2, max(self.neighbours + 3, 6))
+        min_rows = min(t - 2, max(k_fit + 3, 6))
         layout, self.cap_ = cap_layout(layout, t, min_rows=min_rows, max_span_fraction=self.max_span_fraction)
         if layout.n_rows(t) < 3:
             raise ParameterError(
@@ -294,8 +331,8 @@ class KernelPredictor:
         else:
             self.cand_norm_ = np.einsum("ij,ij->i", cc, cc)
             self.scale_ = attractor_scale(self.cand_, theiler=self.theiler)
-        self.neighbours_ = min(self.neighbours, self.cand_.shape[0])
-        self.bandwidth_ = self.bandwidth
+        self.neighbours_ = min(k_fit, self.cand_.shape[0])
+        self.bandwidth_ = h_fit
         if self.auto:
             self.neighbours_, self.bandwidth_, self.loo_table_ = self._tune()
         return self

@@ -130,3 +130,59 @@ def test_config_file_sets_defaults_and_flags_win(runner, sine_csv, tmp_path):
     assert obj["steps"] == 7 and obj["neighbours"] == 3
     r = runner.invoke(main, ["--config", str(cfg), "series", str(sine_csv), "-o", str(out), "--json", "--force", "--steps", "4"])
     assert json.loads(r.stdout)["steps"] == 4
+
+
+def test_series_select_skill_reports_both_choices(runner, tmp_path):
+    from signals import lorenz_x
+
+    x = lorenz_x(800)
+    inp = tmp_path / "lorenz.csv"
+    np.savetxt(inp, x[:, None], delimiter=",", header="x", comments="")
+    out = tmp_path / "out.csv"
+    r = runner.invoke(main, ["series", str(inp), "--steps", "10", "-o", str(out), "--json"])  # default: skill
+    assert r.exit_code == 0, r.output
+    obj = json.loads(r.stdout)
+    sel = obj["selection"]
+    assert obj["select"] == "skill" and sel["method"] == "skill"
+    assert sel["skill"]["score"] <= sel["mi_fnn"]["score"]
+    assert obj["channels"][0]["lag"] == sel["skill"]["lags"][0] and obj["channels"][0]["dim"] == sel["skill"]["dims"][0]
+    assert "held-out error" in r.stderr
+    assert obj["neighbours"] == sel["skill"]["neighbours"] and obj["bandwidth"] == sel["skill"]["bandwidth"]
+    # the MI/FNN choice on request, reported as such
+    r = runner.invoke(main, ["series", str(inp), "--steps", "10", "-o", str(out), "--force", "--json",
+                             "--select", "mi-fnn"])
+    obj = json.loads(r.stdout)
+    assert obj["select"] == "mi-fnn" and "selection" not in obj
+    assert obj["channels"][0]["lag"] == sel["mi_fnn"]["lags"][0]
+    # a given --neighbours is kept (skill then chooses lag and dimension only)
+    r = runner.invoke(main, ["series", str(inp), "--steps", "10", "-o", str(out), "--force", "--json", "-k", "5"])
+    obj = json.loads(r.stdout)
+    assert obj["select"] == "skill" and obj["neighbours"] == 5 and obj["selection"]["skill"]["neighbours"] == 5
+    # --lag given: the default falls back to MI/FNN for the rest
+    r = runner.invoke(main, ["series", str(inp), "--steps", "10", "-o", str(out), "--force", "--json", "--lag", "4"])
+    obj = json.loads(r.stdout)
+    assert obj["select"] == "mi-fnn" and obj["channels"][0]["lag"] == 4
+
+
+def test_analyze_select_skill_table_and_json(runner, samples):
+    r = runner.invoke(main, ["analyze", str(samples / "laser.dat")])  # default: skill
+    assert r.exit_code == 0, r.output
+    assert "skill lag" in r.stdout and "by MI+FNN" in r.stdout and "by skill" in r.stdout
+    r = runner.invoke(main, ["analyze", str(samples / "laser.dat"), "--select", "skill", "--json"])
+    obj = json.loads(r.stdout)
+    ch = obj["channels"][0]
+    assert ch["skill_lag"] == obj["selection"]["skill"]["lags"][0] and ch["lag"] == obj["selection"]["mi_fnn"]["lags"][0]
+
+
+@pytest.mark.parametrize("args, expect", [
+    (["--select", "skill", "--lag", "3"], "do not also give --lag"),
+    (["--select", "skill", "--method", "last"], "needs --method kernel"),
+])
+def test_select_option_errors(runner, sine_csv, tmp_path, args, expect):
+    r = runner.invoke(main, ["series", str(sine_csv), "--steps", "5", "-o", str(tmp_path / "o.csv"), *args])
+    assert r.exit_code == 1 and expect in r.stderr and len(r.stderr.strip().splitlines()) == 1
+
+
+def test_analyze_video_refuses_skill(runner, samples):
+    r = runner.invoke(main, ["analyze", str(samples / "tree.avi"), "--select", "skill"])
+    assert r.exit_code == 1 and "is for series" in r.stderr
