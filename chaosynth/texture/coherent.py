@@ -272,6 +272,9 @@ def synthesize_coherent(
     fade_from = np.zeros(n_p, np.int64)  # the old track's moment at the current frame
     fade_left = np.zeros(n_p, np.int64)  # frames of cross-fade still to go
     min_back = max(2, T // 8)
+    still = (frames.max(axis=0) == frames.min(axis=0)).all(axis=-1)
+    still_any = bool(still.any())
+    still_value = frames[0][still].astype(np.float32)
     # a track leaves the clip early enough to cross-fade from its last frames
     last_run = max(lo + 1, T - 1 - int(p.fade))
     kk = min(p.neighbours, n_sel)
@@ -367,6 +370,8 @@ def synthesize_coherent(
         if p.lowpass > 0 and overlap > 0:
             diff = soft / np.maximum(soft_w, 1e-6) - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
+        if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
+            canvas[still] = still_value
         out[k] = np.clip(np.rint(canvas), 0, 255).astype(np.uint8)
         moments[k] = np.unique(labels[:, now + 1]).size
         if on_progress:
