@@ -86,6 +86,9 @@ class CoherentParams:
         Sigma of the brightness correction, as a fraction of the overlap.
     jitter : bool
         Shift the grid every frame.
+    exact_cuts : bool
+        Minimum-error cuts by dynamic programming, or the faster smoothed
+        per-row minimum (:func:`chaosynth.texture.seams.smooth_cut`).
     temperature : float
         Each patch draws its moment from ``exp(-cost / temperature)`` (by
         the Gumbel-max rule, seeded by ``seed``, the frame and the patch), not
@@ -123,6 +126,7 @@ class CoherentParams:
     soften: float = 0.15
     lowpass: float = 0.5
     jitter: bool = True
+    exact_cuts: bool = False
     fade: int | None = None
     temperature: float = 0.1
     seed: int = 0
@@ -359,7 +363,7 @@ def synthesize_coherent(
                 a = fade_left[i] / (p.fade + 1.0)
                 piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
                 fade_left[i] -= 1
-            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma)[..., None]
+            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts)[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
             key = (y1 - y0, x1 - x0)

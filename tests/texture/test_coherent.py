@@ -9,7 +9,7 @@ from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
 from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
-from chaosynth.texture.seams import cut_mask, feather_weights, min_cut
+from chaosynth.texture.seams import cut_mask, feather_weights, min_cut, smooth_cut
 
 
 def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
@@ -133,3 +133,12 @@ def test_block_mean_and_correlation_length():
     assert max(lf) < min(lc)
     assert auto_patch((127 + 300 * fine).clip(0, 255).astype(np.uint8))[0] <= auto_patch(
         (127 + 3000 * coarse).clip(0, 255).astype(np.uint8))[0]
+
+
+def test_smooth_cut_finds_a_straight_cheap_column():
+    err = np.ones((20, 9))
+    err[:, 6] = 0.0
+    assert (smooth_cut(err) == 6).all()
+    m = cut_mask(np.zeros((20, 9, 1), np.float32), np.zeros((20, 9, 1), np.float32),
+                 np.ones((20, 9), bool) & (np.arange(9) < 8)[None, :], soften=0, exact=False)
+    assert m.shape == (20, 9)
