@@ -47,11 +47,16 @@ def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
         raise ParameterError(f"factor: must be >= 1, got {factor}")
     t, h, w, c = frames.shape
     hc, wc = -(-h // factor), -(-w // factor)
-    pad = np.empty((t, hc * factor, wc * factor, c), np.float32)
-    pad[:, :h, :w] = frames
-    pad[:, h:, :w] = pad[:, h - 1 : h, :w]
-    pad[:, :, w:] = pad[:, :, w - 1 : w]
-    return pad.reshape(t, hc, factor, wc, factor, c).mean(axis=(2, 4))
+    out = np.empty((t, hc, wc, c), np.float32)
+    step = max(1, 8_000_000 // max(1, hc * factor * wc * factor * c))  # ~32 MB of float32 at a time
+    for a in range(0, t, step):
+        b = min(t, a + step)
+        pad = np.empty((b - a, hc * factor, wc * factor, c), np.float32)
+        pad[:, :h, :w] = frames[a:b]
+        pad[:, h:, :w] = pad[:, h - 1 : h, :w]
+        pad[:, :, w:] = pad[:, :, w - 1 : w]
+        out[a:b] = pad.reshape(b - a, hc, factor, wc, factor, c).mean(axis=(2, 4))
+    return out
 
 
 def _sq_distances(z: np.ndarray) -> np.ndarray:
@@ -124,9 +129,14 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     fluctuation (each pixel less its mean over time, each frame less its
     mean, in luma) falls below ``threshold``; half the frame size when it
     never does.  Autocorrelations of every shift at once by FFT, on at most
-    50 frames.
+    24 frames, halved in size until a frame holds at most 256 x 256 pixels
+    (lengths are given in the input's pixels).
     """
-    v = frames[:: max(1, frames.shape[0] // 50)].astype(np.float32)
+    v = frames[:: max(1, -(-frames.shape[0] // 24))]
+    scale = 1
+    while v.shape[1] * v.shape[2] > 256 * 256 * (scale * scale):
+        scale *= 2
+    v = block_mean(v, scale) if scale > 1 else v.astype(np.float32)
     v = v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
     v = v - v.mean(axis=0)
     v = v - v.mean(axis=(1, 2), keepdims=True)  # flicker of the whole frame is no spatial scale
@@ -141,7 +151,7 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
             below = np.nonzero(ac[1 : n // 2] / ac[0] < threshold)[0]
             if below.size:
                 length = int(below[0]) + 1
-        out.append(length)
+        out.append(length * scale)
     return out[0], out[1]
 
 
