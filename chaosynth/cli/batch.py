@@ -94,7 +94,8 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
     bar = Progress(f"{inp.name} patches", quiet)
     try:
         new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap,
-                                        start=t - 1, executor=executor, on_progress=bar)
+                                        start=t - 1, executor=executor, on_progress=bar,
+                                        on_stage=None if quiet else (lambda m: info(m, quiet)))
     finally:
         bar.close()
     t_synth = time.perf_counter()

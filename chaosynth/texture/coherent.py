@@ -182,6 +182,7 @@ def synthesize_coherent(
     params: CoherentParams | None = None,
     start: int | None = None,
     on_progress: Callable[[int, int], None] | None = None,
+    on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """Continue a dynamic texture by ``n_new`` frames, each patch showing a source moment.
 
@@ -196,6 +197,9 @@ def synthesize_coherent(
         Frame the continuation follows (default the last).
     on_progress : callable, optional
         ``on_progress(done, total)`` after every synthesized frame.
+    on_stage : callable, optional
+        ``on_stage(description)`` when a phase starts (the preparation, then
+        the frames).
 
     Returns
     -------
@@ -228,6 +232,8 @@ def synthesize_coherent(
         raise ParameterError(f"start: frame {start} is outside the clip of {T} frames")
     p = params or CoherentParams()
     t0 = time.perf_counter()
+    if on_stage:
+        on_stage("measuring the clip: patch size, distances between moments, lag and dimension")
     if p.patch is None:
         size, ov = auto_patch(frames)
         p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
@@ -263,6 +269,8 @@ def synthesize_coherent(
     n_sel = hi - lo + 1
     t_prep = time.perf_counter() - t0
 
+    if on_stage:
+        on_stage(f"rendering {n_new} frames from {n_p} patches of {patch} px (lag {lag}, dimension {dim})")
     src = frames  # uint8; patches are converted as they are used (an HD clip in float32 would be GBs)
     steps = np.array([float(np.mean(np.diagonal(D[i], 1))) * dim for i in range(n_p)])
     steps = np.maximum(steps, 1e-6 + 1e-3 * max(float(steps.max()), 1e-6))

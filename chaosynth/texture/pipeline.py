@@ -266,6 +266,7 @@ def synthesize_texture(
     start: int | None = None,
     executor=None,
     on_progress: Callable[[int, int], None] | None = None,
+    on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """Continue a dynamic texture by ``n_new`` frames.
 
@@ -291,7 +292,10 @@ def synthesize_texture(
         are stitched in patch order, so the output does not depend on the
         executor.  Each task carries only its patch's pixels.
     on_progress : callable, optional
-        Called as ``on_progress(done, total)`` after each patch.
+        Called as ``on_progress(done, total)`` after each patch (each frame
+        for ``coherent``).
+    on_stage : callable, optional
+        Called as ``on_stage(description)`` when a phase starts.
 
     Returns
     -------
@@ -326,7 +330,8 @@ def synthesize_texture(
         cp = CoherentParams(patch=patch, overlap=overlap, neighbours=params.neighbours,
                             lag=params.lags[0] if params.lags and len(params.lags) == 1 else None,
                             dim=params.dims[0] if params.dims and len(params.dims) == 1 else None)
-        return synthesize_coherent(frames, n_new, params=cp, start=start, on_progress=on_progress)
+        return synthesize_coherent(frames, n_new, params=cp, start=start, on_progress=on_progress,
+                                   on_stage=on_stage)
     patch = KERNEL_PATCH if patch is None else int(patch)
     overlap = KERNEL_OVERLAP if overlap is None else int(overlap)
     if params.method != "kernel":
@@ -340,6 +345,8 @@ def synthesize_texture(
     maps = None
     if overlap > 0 and (params.lags is None or params.dims is None):
         # Pixels are shared by overlapping patches: estimate every pixel once.
+        if on_stage:
+            on_stage(f"estimating the lag and dimension of {hgt * wid * ch} pixel series")
         maps = pixel_maps_streamed(frames, executor=executor, options=dict(
             lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
             dim_method=params.dim_method, fnn_threshold=params.fnn_threshold))
@@ -349,6 +356,8 @@ def synthesize_texture(
                   None if maps is None else maps.for_box((y0, y1, x0, x1)))
         for i, (y0, y1, x0, x1) in enumerate(boxes)
     )
+    if on_stage:
+        on_stage(f"forecasting {len(boxes)} patches")
     # Finished rows go straight to uint8: the float accumulator covers only the
     # band of rows the current patch row still touches.
     stitcher = StreamingStitcher(grid, n_new, ch)
