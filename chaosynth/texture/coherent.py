@@ -73,8 +73,14 @@ class CoherentParams:
         Weights of the transition, overlap-mismatch, leaving-the-track and
         over-shared-moment costs (each term is divided by its typical size).
     share_cap : float
-        Fraction of the patches that may show (nearly) the same moment before
-        ``w_share`` applies.
+        Fraction of the frame's area that may show (nearly, within a frame)
+        the same moment before ``w_share`` applies.
+    share_limit, w_limit : float
+        Beyond ``share_limit`` the steeper ``w_limit`` applies: without it a
+        fast, noisy clip (waterfall3) becomes a replay, 92% of its frames
+        near-copies of source frames (0% with it), while a stiffer
+        ``w_share`` everywhere breaks the HD flame into patchwork (grain of
+        the 4th frame 1.41).
     margin : int
         A new track starts at least this many frames before the clip's end.
     lag, dim : int or None
@@ -120,6 +126,8 @@ class CoherentParams:
     w_switch: float = 0.3
     w_share: float = 10.0
     share_cap: float = 0.35
+    share_limit: float = 0.55
+    w_limit: float = 40.0
     margin: int = 4
     lag: int | None = None
     dim: int | None = None
@@ -148,12 +156,14 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "soften", "lowpass", "temperature"):
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
+        if not self.share_cap <= self.share_limit < 1:
+            raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
         if self.fade is not None and (not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool)
                                       or self.fade < 0):
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
@@ -354,6 +364,7 @@ def synthesize_coherent(
                 near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
                 share = (near + areas[i]) / (H * W)
                 cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
+                cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
             if p.temperature > 0:
                 cost -= p.temperature * rng.gumbel(size=cost.size)
             c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment
