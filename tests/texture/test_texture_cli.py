@@ -156,6 +156,7 @@ def test_config_presets_load(gray_clip, tmp_path):
                                       "-o", str(out), "--jobs", "1", "--json"])
         assert r.exit_code == 0, (name, r.output)
         summary = json.loads(r.stdout)
+        assert summary["method"] == ("kernel" if name == "paper.toml" else "coherent")
         if name == "paper.toml":
             assert summary["overlap"] == 0
         if name == "fast.toml":
@@ -167,3 +168,21 @@ def test_bad_config_is_a_usage_error(gray_clip, tmp_path):
     bad.write_text("overlap = 3\n")
     r = CliRunner().invoke(main, ["--config", str(bad), "texture", str(gray_clip), "--frames", "45"])
     assert r.exit_code == 2 and "table" in r.output
+
+
+def test_default_is_coherent_and_kernel_is_reachable(gray_clip, tmp_path):
+    from chaosynth.io.video import read_video
+
+    out = tmp_path / "c.avi"
+    r = CliRunner().invoke(main, ["texture", str(gray_clip), "--frames", "45", "-o", str(out), "--json"])
+    assert r.exit_code == 0, r.output
+    summary = json.loads(r.stdout)
+    assert summary["method"] == "coherent" and summary["patch"] >= 24 and summary["synthesized_frames"] > 0
+    src = read_video(gray_clip).frames
+    res = read_video(out).frames
+    assert res.shape[0] == 45 and (res[: src.shape[0]] == src[:45]).all()  # the input part is the input
+    out2 = tmp_path / "k.avi"
+    r = CliRunner().invoke(main, ["texture", str(gray_clip), "--frames", "45", "-o", str(out2), "--json",
+                                  "--method", "kernel", "--jobs", "1"])
+    assert r.exit_code == 0, r.output
+    assert json.loads(r.stdout)["method"] == "kernel" and json.loads(r.stdout)["patch"] == 25
