@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DEMO   := demo-output
 
-.PHONY: install test demo bench lint clean
+.PHONY: install test demo bench bench-peers lint clean
 
 install: $(STAMP)
 
@@ -26,6 +26,17 @@ demo: install
 
 bench: install
 	$(BIN)/python benchmarks/run_all.py
+
+# The peers (pyEDM, teaspoon, nolds) live in their own environment: the project never depends on them.
+PEERS := .venv-peers
+$(PEERS)/.installed:
+	$(PYTHON) -m venv $(PEERS)
+	$(PEERS)/bin/python -m pip install --quiet --upgrade pip
+	$(PEERS)/bin/python -m pip install --quiet pyEDM teaspoon nolds
+	touch $@
+
+bench-peers: install $(PEERS)/.installed
+	$(BIN)/python benchmarks/bench_peers.py --peers-python $(PEERS)/bin/python
 
 lint: install
 	$(BIN)/python -m pip install --quiet ruff

@@ -28,10 +28,11 @@ from chaosynth.validation import as_series
 DIM_RULES = ("fnn-threshold", "fnn-minimum", "cao-saturation", "cao-maximum", "constant", "too-short")
 
 _CHUNK_ELEMENTS = 1_500_000  # float32 per (n, T, T) block: ~6 MB, cache-friendly
-# kd-tree sweep: the first query asks for self + 2 neighbours (on Lorenz x the first neighbour outside
-# the Theiler window is the nearest one for over half the points, among the first 3 for 90%), then x8
-# for the points still without one.  Exact ties are resolved as the tree orders them.
-_TREE_K0, _TREE_GROWTH = 3, 8
+# kd-tree sweep: the first query asks for self + 1 neighbour, as a plain nearest-neighbour search would
+# (on Lorenz x the nearest other point is already outside the Theiler window for over half the points),
+# then 4x more for the points still without one.  Exact ties are resolved as the tree orders them.
+_TREE_K0, _TREE_GROWTH = 2, 4
+_TREE_BALANCED = False  # sliding-midpoint build: 40% cheaper to build, queries as fast (measured)
 _FULL_CHUNK_ELEMENTS = 320_000  # the same for the flat all-points sweep: ~32 series of 100 samples (measured best)
 
 
@@ -260,7 +261,7 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
         if m < 2 * theiler + 3:
             break
         pts = np.stack([x1[k * lag : k * lag + m] for k in range(d)], axis=1)
-        tree = cKDTree(pts)
+        tree = cKDTree(pts, balanced_tree=_TREE_BALANCED)
         nn = np.full(m, -1)
         nd = np.zeros(m)
         todo = np.arange(m)
@@ -346,7 +347,13 @@ def false_nearest_neighbours(
     rtol, atol : float
         Kennel's tolerances (10 and 2, as nolitsa and DelayEmbeddings.jl).
     theiler : int or np.ndarray [shape=(N,)], optional
-        Theiler window w; default the series' lag.
+        Theiler window w; default the series' lag.  It keeps neighbours that
+        are near only because they lie on the same stretch of trajectory (on
+        a finely sampled flow they always pass Kennel's test) out of the test.
+        Cost: nothing on the batched path; 1.2-1.6x the kd-tree time on
+        10,000 Lorenz samples at lag 17.  On the long series measured
+        (BENCHMARKS.md) it moved no chosen dimension; on 100-frame pixel
+        series it changes about a fifth of them.  ``theiler=0`` disables it.
     stop_below : float, optional
         Stop a series once its fraction falls below this (later entries NaN);
         the results up to there are unchanged.

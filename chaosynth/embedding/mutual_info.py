@@ -175,7 +175,8 @@ def choose_lag(
     n_samples, bins : int, optional
         Length of the series and boxes used, for the noise-floor test
         (``bins`` defaults to :func:`default_bins`).
-
+    min_rise, floor_factor, decay : float
+        Rule 1's rise and noise-floor tests and rule 2's decay factor.
     flat_tol : float
         Width of the flat-bottom band in units of :func:`noise_sd`.
     flat_frac : float
