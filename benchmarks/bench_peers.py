@@ -105,6 +105,9 @@ def main():
     ap.add_argument("--peers-python", default=str(ROOT / ".venv-peers" / "bin" / "python"))
     args = ap.parse_args()
     py = args.peers_python
+    if not Path(py).exists():
+        print(f"(peers not measured: {py} does not exist; `make bench-peers` creates it)")
+        return
     x = lorenz(10_000)
     print("Lorenz x (RK4, dt 0.01), 10,000 samples unless said; one BLAS thread; times best of runs.\n")
 
