@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.texture.moments import auto_patch, clip_lag_dim, patch_distance_tables, step_ratio
+from chaosynth.texture.moments import auto_patch, clip_lag_dim, blend_off_palette, patch_distance_tables
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
@@ -108,13 +108,12 @@ class CoherentParams:
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
         that reaches the clip's end is cut (no frozen frame is blended in).
-        ``None``: 2 for grey clips and for slow colour clips (a typical
-        frame-to-frame change under half the change between two random
-        frames: ocean 0.27), 0 for fast colour clips (flames 0.8-0.9, fire5
-        0.67) — blending two moments of a flame makes colours the flame never
-        shows (off-palette share on the HD flame crop 0.03% -> 2.1%), while
-        elsewhere the fade removes the frame jumps of switching patches
-        (flag crop: 23 frames above the source's 99th percentile -> 0).
+        ``None``: 2, unless blending two of the clip's moments leaves its
+        palette (:func:`chaosynth.texture.moments.blend_off_palette` above
+        0.1%: flames) — there a fade makes colours the flame never shows
+        (off-palette share on the HD flame crop 0.03% -> 2.1%), while
+        elsewhere it removes the frame jumps of switching patches (flag crop:
+        23 frames above the source's 99th percentile -> 0).
     """
 
     patch: int | None = None
@@ -252,7 +251,7 @@ def synthesize_coherent(
     if p.factor is None:
         p = replace(p, factor=max(4, int(p.patch) // 8))
     if p.fade is None:
-        p = replace(p, fade=2 if C == 1 or step_ratio(frames) < 0.5 else 0)
+        p = replace(p, fade=2 if blend_off_palette(frames) <= 0.001 else 0)
     patch, overlap = int(p.patch), int(p.overlap)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0

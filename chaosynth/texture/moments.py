@@ -25,7 +25,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 
-__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "step_ratio"]
+__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "blend_off_palette", "step_ratio"]
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
@@ -183,3 +183,24 @@ def step_ratio(frames: np.ndarray) -> float:
     step = float(np.sqrt(np.median(((v[1:] - v[:-1]) ** 2).mean(axis=(1, 2, 3)))))
     sd = float(np.sqrt(v.var(axis=0).mean()))
     return step / (np.sqrt(2.0) * sd) if sd > 0 else 0.0
+
+
+def blend_off_palette(frames: np.ndarray, *, pairs: int = 12) -> float:
+    """Share of pixels off the clip's palette when two of its moments are averaged.
+
+    Evenly spread pairs of frames half a clip apart are blended 50/50 and
+    scored by :func:`chaosynth.metrics.off_palette` against the clip (on
+    every other pixel).  Grey clips give 0.  Measured: HD flame crop 8.2%
+    (white-yellow over dark red makes pink-grey a flame never shows),
+    its 320x180 downscale 1.8%, fire5 0.03%, tree, ocean, flag 0.00%.
+    """
+    if frames.shape[-1] != 3 or frames.shape[0] < 2:
+        return 0.0
+    from chaosynth.metrics import off_palette
+
+    t = frames.shape[0]
+    a = np.linspace(0, t - 1, min(pairs, t), dtype=np.int64)
+    b = (a + t // 2) % t
+    sub = frames[:, ::2, ::2]
+    mix = ((sub[a].astype(np.float32) + sub[b]) / 2.0).round().astype(np.uint8)
+    return float(off_palette(sub, mix))
