@@ -14,9 +14,11 @@ it needs from the source is computed here once:
   set how much of a patch's history a transition must match;
 * :func:`correlation_length` / :func:`auto_patch` — the patch size from the
   content: a patch should hold a few spatial correlation lengths of the
-  motion, so that one moment's patch is a recognisable piece of the texture
-  (measured: 58x31 px on the HD flame crop, 5-7 px on fire5, 6x20 px on the
-  flag crop).
+  motion and at least a fifth of the frame, so that one moment's patch is a
+  recognisable piece of the texture (correlation lengths measured: 54x29 px
+  on the HD flame crop, 7x5 px on fire5, 6x23 px on the flag crop);
+* :func:`blend_off_palette` — whether two moments may be cross-faded without
+  leaving the clip's palette.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 
-__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "blend_off_palette", "step_ratio"]
+__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "blend_off_palette"]
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
@@ -158,31 +160,19 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
 def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     """Patch size and overlap from the content.
 
-    ``patch = 1.5 x`` the geometric mean of the two correlation lengths,
-    within :data:`PATCH_RANGE` and the frame; ``overlap = 3/8`` of it.
+    ``patch = max(1.5 x`` the geometric mean of the two correlation lengths,
+    a fifth of the frame's shorter side``)``, within :data:`PATCH_RANGE`;
+    ``overlap = 3/8`` of it.  The correlation length alone sees only the
+    ripples of a whole object: on the full DynTex flag (352x288) it gives
+    24 px, and patches that small shred the flag's flying end into moments
+    that do not fit together; 58 px keep it whole (seam score 3.9 -> 2.3).
     """
     ly, lx = correlation_length(frames)
-    size = int(round(1.5 * np.sqrt(ly * lx)))
+    h, w = frames.shape[1], frames.shape[2]
+    size = int(round(max(1.5 * np.sqrt(ly * lx), min(h, w) / 5.0)))
     size = int(np.clip(size, *PATCH_RANGE))
-    size = max(2, min(size, max(frames.shape[1], frames.shape[2])))
+    size = max(2, min(size, max(h, w)))
     return size, max(1, int(round(0.375 * size)))
-
-
-def step_ratio(frames: np.ndarray) -> float:
-    """How fast the clip changes: RMS change between consecutive frames over that between two random frames.
-
-    The median over frame pairs of the RMS difference of consecutive frames,
-    divided by ``sqrt(2)`` times the RMS temporal standard deviation (the
-    expected RMS difference of two independent frames).  About 0 for a slow
-    clip, 1 when consecutive frames are unrelated (measured: ocean 0.27,
-    flag crop 0.58, fire5 0.67, HD flame crop 0.80).
-    """
-    v = frames[:, ::2, ::2].astype(np.float32)
-    if v.shape[0] < 2:
-        return 0.0
-    step = float(np.sqrt(np.median(((v[1:] - v[:-1]) ** 2).mean(axis=(1, 2, 3)))))
-    sd = float(np.sqrt(v.var(axis=0).mean()))
-    return step / (np.sqrt(2.0) * sd) if sd > 0 else 0.0
 
 
 def blend_off_palette(frames: np.ndarray, *, pairs: int = 12) -> float:
