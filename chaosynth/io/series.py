@@ -69,6 +69,39 @@ def _parse_rows(rows: list[list[str]], path: Path, first_line: int) -> Series:
     return Series(values=data, names=names, has_header=header is not None)
 
 
+def _parse_fast(body: list[str], is_csv: bool) -> Series | None:
+    """The table through numpy's C parser (10^6 rows in about a second), or None to use :func:`_parse_rows`.
+
+    Only a well-formed table is taken here (same header rule, same width on
+    every row); anything numpy refuses goes to the exact parser, which gives
+    the same values (both round each number correctly) or the error with its
+    line number.
+    """
+    lines = [ln for ln in body if ln.strip()]
+    if not lines:
+        return None
+    split = (lambda ln: next(csv.reader([ln]))) if is_csv else (lambda ln: ln.replace(",", " ").split())
+    first = split(lines[0])
+    header = None
+    if not all(_is_number(tok) for tok in first if tok.strip()):
+        header = [tok.strip() for tok in first]
+        lines = lines[1:]
+    if not lines:
+        return None
+    width = len(split(lines[0]))
+    try:
+        if is_csv:
+            data = np.loadtxt(lines, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
+        else:
+            data = np.loadtxt([ln.replace(",", " ") for ln in lines], dtype=np.float64, ndmin=2, comments=None)
+    except (ValueError, TypeError, IndexError):
+        return None
+    if data.shape != (len(lines), width):
+        return None
+    names = header if header and len(header) == width else [f"x{j}" for j in range(width)]
+    return Series(values=data, names=names, has_header=header is not None)
+
+
 def read_series(path) -> Series:
     """Read a series file; the format follows the extension.
 
@@ -106,11 +139,14 @@ def read_series(path) -> Series:
         while start < len(lines) and (not lines[start].strip() or lines[start].lstrip().startswith("#")):
             start += 1
         body = [ln for ln in lines[start:] if not ln.lstrip().startswith("#")]
-        if p.suffix.lower() == ".csv":
-            rows = list(csv.reader(io.StringIO("\n".join(body))))
-        else:
-            rows = [ln.replace(",", " ").split() for ln in body]
-        s = _parse_rows(rows, p, start + 1)
+        is_csv = p.suffix.lower() == ".csv"
+        s = _parse_fast(body, is_csv) if not (is_csv and '"' in text) else None
+        if s is None:  # the exact parser, which also names the line of any problem
+            if is_csv:
+                rows = list(csv.reader(io.StringIO("\n".join(body))))
+            else:
+                rows = [ln.replace(",", " ").split() for ln in body]
+            s = _parse_rows(rows, p, start + 1)
     bad = ~np.isfinite(s.values)
     if bad.any():
         r, c = np.argwhere(bad)[0]

@@ -76,6 +76,14 @@ def kernel_weights(d2: np.ndarray, scale2: np.ndarray | float, kernel: str) -> n
     return w / w.sum(axis=-1, keepdims=True)
 
 
+#: Memory for one block of query-to-row distances in :func:`attractor_scale`.
+SCALE_BLOCK_BYTES = 32 * 1024 * 1024
+#: Long series of few coordinates (a 10^6-row CSV) use a kd-tree in :func:`attractor_scale`:
+#: the blocked brute force costs 1000 x rows distances (18 s for 10^6 rows).
+TREE_MIN_ROWS = 50_000
+TREE_MAX_COLUMNS = 16
+
+
 def attractor_scale(rows: np.ndarray, *, theiler: int = 1, max_points: int = 1000) -> float:
     """Median distance from a row to its nearest row outside the Theiler window.
 
@@ -85,10 +93,46 @@ def attractor_scale(rows: np.ndarray, *, theiler: int = 1, max_points: int = 100
     """
     n = rows.shape[0]
     q = np.unique(np.linspace(0, n - 1, min(n, max_points)).round().astype(np.int64))
-    d2 = pairwise_sq_dists(rows[q], rows)
-    band = np.abs(q[:, None] - np.arange(n)[None, :]) <= theiler
-    d2[band] = np.inf
-    nn = d2.min(axis=1)
+    if n >= TREE_MIN_ROWS and rows.shape[1] <= TREE_MAX_COLUMNS:
+        nn = _nearest_outside_window_tree(rows, q, theiler)
+        return _scale_from(nn, rows)
+    # Queries in blocks, so memory is ~SCALE_BLOCK_BYTES whatever the length (a
+    # (1000, n) float64 matrix and its Theiler mask cost 24 KB per row at once).
+    block = max(1, min(q.size, SCALE_BLOCK_BYTES // (8 * max(n, 1))))
+    nn = np.empty(q.size)
+    for s0 in range(0, q.size, block):
+        qb = q[s0 : s0 + block]
+        d2 = pairwise_sq_dists(rows[qb], rows)
+        for i, j in enumerate(qb):
+            d2[i, max(0, j - theiler) : j + theiler + 1] = np.inf
+        nn[s0 : s0 + block] = d2.min(axis=1)
+    return _scale_from(nn, rows)
+
+
+def _nearest_outside_window_tree(rows: np.ndarray, q: np.ndarray, theiler: int) -> np.ndarray:
+    """Squared distance from each row ``q`` to its nearest row more than ``theiler`` steps away (kd-tree)."""
+    from scipy.spatial import cKDTree
+
+    n = rows.shape[0]
+    tree = cKDTree(rows)
+    nn = np.full(q.size, np.inf)
+    todo = np.arange(q.size)
+    k = min(n, 2 * theiler + 2)
+    while todo.size:
+        dd, ii = tree.query(rows[q[todo]], k=k)
+        dd, ii = dd.reshape(todo.size, -1), ii.reshape(todo.size, -1)
+        ok = (np.abs(ii - q[todo][:, None]) > theiler) & (ii < n)
+        got = ok.any(axis=1)
+        first = ok.argmax(axis=1)
+        nn[todo[got]] = dd[got, first[got]] ** 2
+        todo = todo[~got]
+        if k >= n:
+            break
+        k = min(n, 2 * k)
+    return nn
+
+
+def _scale_from(nn: np.ndarray, rows: np.ndarray) -> float:
     nn = nn[np.isfinite(nn)]
     if nn.size == 0:
         return 1.0
