@@ -56,7 +56,7 @@ def _reason(exc: BaseException) -> str:
     if isinstance(exc, ChaosynthError):
         msg = str(exc)
     elif isinstance(exc, MemoryError):
-        msg = "out of memory; try a smaller --patch, fewer --jobs or a shorter clip"
+        msg = "out of memory; use a smaller --frames-factor, or a smaller --patch or fewer --jobs"
     elif isinstance(exc, OSError):
         msg = f"{exc.strerror or exc}: {exc.filename or ''}".rstrip(": ")
     else:
@@ -78,7 +78,7 @@ def _output_problem(out: Path, inp: Path, force: bool) -> str | None:
 
 
 def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, overlap: int, gray: bool, params,
-                 crf: int, executor, quiet: bool) -> dict:
+                 crf: int, executor, quiet: bool, jobs: int | None = None) -> dict:
     """Read, extend and write one clip; returns the summary of ``texture --json``."""
     from chaosynth.io.video import VideoWriter, read_video
     from chaosynth.texture.pipeline import synthesize_texture
@@ -90,6 +90,10 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
         raise InputError(f"{inp.name}: {t} frames are too short for the embedding; give at least {MIN_FRAMES}")
     total = max(t, int(round(frames_factor * t)))
     n_new = total - t
+    from chaosynth.resources import check_texture_memory
+
+    check_texture_memory(clip.frames.shape, n_new, patch=patch, jobs=jobs, method=params.method,
+                         option=f"--frames-factor {frames_factor:g}")
     t_read = time.perf_counter()
     bar = Progress(f"{inp.name} patches", quiet)
     try:
@@ -181,7 +185,8 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
                     if executor is None:
                         executor, close = make_executor(jobs, scheduler)
                     rec.update(process_clip(inp, out, frames_factor=frames_factor, patch=patch, overlap=overlap,
-                                            gray=gray, params=params, crf=crf, executor=executor, quiet=quiet))
+                                            gray=gray, params=params, crf=crf, executor=executor, quiet=quiet,
+                                            jobs=jobs))
                     rec["status"] = "done"
                 except (KeyboardInterrupt, SystemExit):
                     raise

@@ -224,6 +224,10 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
     t, h, w, c = frames.shape
     info(f"{inp.name}: {clip.n_frames} frames {clip.width}x{clip.height}x{clip.channels}"
          + (f"; evaluated as {t} frames {w}x{h}x{c} ({'; '.join(notes)})" if notes else ""), quiet)
+    from chaosynth.resources import check_texture_memory
+
+    check_texture_memory(frames.shape, int(round(length * t)) - t, patch=d["patch"], jobs=jobs,
+                         method="kernel" if "kernel" in names else "baseline", option=f"--length {length:g}")
     executor, close = make_executor(jobs, scheduler) if "kernel" in names else (None, lambda: None)
     try:
         ev = E.evaluate_video(frames, params, train_fraction=train_fraction, length=length, patch=d["patch"],
@@ -264,6 +268,9 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
         notes.append(f"first {max_frames} of {len(values)} frames")
         values = values[:max_frames]
     info(f"{inp.name}: {len(values)} frames, {skeleton.n_channels} channels ({skel_path.name}) at {rate:g} fps", quiet)
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(len(values), values.shape[1], int(round(length * len(values))), option=f"--length {length:g}")
     ev = E.evaluate_motion(skeleton, values, params, fps=rate, train_fraction=train_fraction, length=length,
                            on_progress=stages, keep_outputs=keep)  # the pipeline's own model options
     return ev, {"skeleton": str(skel_path), "preprocessing": notes}
@@ -282,6 +289,10 @@ def _series(ctx, inp, names, train_fraction, length, max_frames, stages, keep, q
         notes.append(f"first {max_frames} of {len(values)} samples")
         values = values[:max_frames]
     info(f"{inp.name}: {len(values)} samples x {values.shape[1]} channel(s)", quiet)
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(len(values), values.shape[1], int(round(length * len(values))), option=f"--length {length:g}",
+                        unit="samples")
     ev = E.evaluate_series(values, params, train_fraction=train_fraction, length=length, on_progress=stages,
                            keep_outputs=keep)
     ev.names = list(s.names)

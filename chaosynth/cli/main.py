@@ -11,6 +11,15 @@ from chaosynth import __version__
 from chaosynth.errors import ChaosynthError
 
 COMMANDS = ("analyze", "series", "texture", "mocap", "evaluate", "batch")
+#: What to change after a MemoryError, per command (the largest costs first).
+OOM_HINTS = {
+    "texture": "ask for fewer --frames (the new frames are held in memory), or a smaller --patch or fewer --jobs",
+    "batch": "use a smaller --frames-factor, or a smaller --patch or fewer --jobs",
+    "mocap": "ask for fewer --frames",
+    "series": "ask for fewer --steps, or leave out --auto on a long series",
+    "evaluate": "use a smaller --length or --max-frames (or --downscale for a video)",
+    "analyze": "use a shorter input or a smaller --max-lag / --max-dim",
+}
 
 
 def _load_config(ctx: click.Context, _param, value):
@@ -52,7 +61,8 @@ class _Group(click.Group):
             click.echo(f"Error: {exc}", err=True)
             ctx.exit(1)
         except MemoryError:
-            click.echo("Error: out of memory; try a smaller --patch, fewer --jobs or a shorter clip", err=True)
+            click.echo(f"Error: out of memory; {OOM_HINTS.get(ctx.invoked_subcommand, 'try a smaller input')}",
+                       err=True)
             ctx.exit(1)
         except OSError as exc:
             click.echo(f"Error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), err=True)

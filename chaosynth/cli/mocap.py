@@ -194,6 +194,9 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
         raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
     if frames < s + 2:
         raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(t, skeleton.n_channels, frames - s - 1, option=f"--frames {frames}")
     info(f"{inp.name}: {t} frames, {skeleton.n_channels} channels ({skel_path.name}); "
          f"synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
     t_read = time.perf_counter()
@@ -289,6 +292,9 @@ def _positions(inp, output, frames, start, reference_joint, params, quiet, force
         raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
     if frames < s + 2:
         raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(t, c, frames - s - 1, option=f"--frames {frames}")
     info(f"{inp.name}: {t} frames of {c // 3} joints; synthesizing {frames - s - 1} frames", quiet)
     t_read = time.perf_counter()
     pos, stats = synthesize_positions(table.values.reshape(t, -1, 3), frames, reference=ref, params=params, start=s,

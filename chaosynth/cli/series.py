@@ -48,6 +48,10 @@ def command(input, steps, output, quiet, force, as_json, **kw):
     if out.suffix.lower() not in (".csv", ".npy", ".txt"):
         raise InputError(f"output {out}: use a .csv, .npy or .txt extension")
     s, constant = load_for_model(input)
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(s.values.shape[0], s.values.shape[1], steps, option=f"--steps {steps}",
+                        auto=params.auto, unit="rows")
     for name in constant:
         info(f"note: channel {name} is constant; it is carried unchanged", quiet)
     model = params.build().fit(s.values)

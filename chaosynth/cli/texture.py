@@ -75,6 +75,10 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
             f"--frames {frames} is shorter than the {s + 1} input frames kept; ask for at least {s + 1}"
         )
     n_new = frames - (s + 1)
+    from chaosynth.resources import check_texture_memory
+
+    check_texture_memory(clip.frames.shape, n_new, patch=patch, jobs=jobs, method=params.method,
+                         option=f"--frames {frames}")
     info(f"{inp.name}: {t} frames {clip.width}x{clip.height}x{clip.channels} at {clip.fps:g} fps; "
          f"synthesizing {n_new} frames", quiet)
     t_read = time.perf_counter()
