@@ -24,6 +24,11 @@ from __future__ import annotations
 
 import concurrent.futures as cf
 import logging
+import os
+import re
+import socket
+import struct
+import time
 
 from chaosynth.errors import ChaosynthError, ParameterError
 
@@ -39,6 +44,12 @@ DEFAULT_RETRIES = 2
 
 INSTALL_HINT = "pip install chaosynth[dask]"
 
+#: Seconds to reach a scheduler given by address (TCP connect and dask handshake);
+#: the environment variable ``CHAOSYNTH_SCHEDULER_TIMEOUT`` overrides it.
+DEFAULT_CONNECT_TIMEOUT = 10.0
+#: A dask handshake is a few hundred bytes; a larger first message is not one.
+MAX_HANDSHAKE_BYTES = 1 << 20
+
 
 class DaskUnavailable(ChaosynthError):
     """dask.distributed is not installed, or the scheduler cannot be reached."""
@@ -53,6 +64,72 @@ def _import_distributed():
             f"--scheduler needs dask.distributed, which is not installed; {INSTALL_HINT}"
         ) from None
     return Client, LocalCluster, WorkerPlugin
+
+
+def scheduler_timeout() -> float:
+    """Seconds allowed to reach a scheduler: ``CHAOSYNTH_SCHEDULER_TIMEOUT`` or :data:`DEFAULT_CONNECT_TIMEOUT`."""
+    text = os.environ.get("CHAOSYNTH_SCHEDULER_TIMEOUT", "").strip()
+    if not text:
+        return DEFAULT_CONNECT_TIMEOUT
+    try:
+        val = float(text)
+    except ValueError:
+        val = float("nan")
+    if not (0 < val < 1e6):
+        raise ParameterError(f"CHAOSYNTH_SCHEDULER_TIMEOUT: expected seconds > 0, got {text!r}")
+    return val
+
+
+def _recv_exact(sock: socket.socket, n: int, deadline: float) -> bytes:
+    buf = bytearray()
+    while len(buf) < n:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            raise TimeoutError
+        sock.settimeout(left)
+        chunk = sock.recv(min(n - len(buf), 65536))
+        if not chunk:
+            raise EOFError
+        buf += chunk
+    return bytes(buf)
+
+
+def probe_scheduler(address: str, timeout: float) -> None:
+    """Check, within ``timeout`` seconds, that a dask scheduler answers at the TCP ``address``.
+
+    A dask listener sends its handshake (a small msgpack message after an
+    8-byte length) as soon as it accepts; dask's own client waits for it with
+    no time limit, and takes any 8 bytes as a length to allocate (an HTTP
+    server's reply became "out of memory").  Other protocols (``tls://``,
+    ``ws://``, ...) are left to dask.
+
+    Raises
+    ------
+    DaskUnavailable
+        Nothing answered in time, the connection failed or closed, or what
+        answered is not a dask scheduler.
+    """
+    m = re.fullmatch(r"(?:tcp://)?(\[[^\]]+\]|[^:/\[\]]+):(\d+)/?", address)
+    if m is None:
+        return
+    host, port = m.group(1).strip("[]"), int(m.group(2))
+    deadline = time.monotonic() + timeout
+    late = f"could not reach a dask scheduler at {address} within {timeout:g} s"
+    try:
+        with socket.create_connection((host, port), timeout=timeout) as sock:
+            head = _recv_exact(sock, 8, deadline)
+            (n,) = struct.unpack("Q", head)  # dask's framing: native unsigned 64-bit length
+            if not 0 < n <= MAX_HANDSHAKE_BYTES:
+                raise DaskUnavailable(f"{address} is not a dask scheduler (it answered, but not with a dask handshake)")
+            body = _recv_exact(sock, n, deadline)
+    except (TimeoutError, socket.timeout):
+        raise DaskUnavailable(late) from None
+    except EOFError:
+        raise DaskUnavailable(f"{address} is not a dask scheduler (it closed the connection without a dask handshake)") from None
+    except OSError as exc:
+        raise DaskUnavailable(f"{late} ({exc.strerror or type(exc).__name__})") from None
+    if b"pickle-protocol" not in body:
+        raise DaskUnavailable(f"{address} is not a dask scheduler (it answered, but not with a dask handshake)")
 
 
 def _pin_plugin(worker_plugin_base):
@@ -113,7 +190,7 @@ class DaskExecutor(cf.Executor):
 
 
 def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEFAULT_RETRIES,
-                  connect_timeout: str | float = "10s"):
+                  connect_timeout: float | str | None = None):
     """An executor on a dask cluster, and the function that shuts it down.
 
     Parameters
@@ -125,8 +202,9 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
         Workers of the local cluster (default: all cores); ignored with an address.
     retries : int
         Resubmissions of a patch whose task raised.
-    connect_timeout : str or float
-        How long to try reaching a scheduler given by address.
+    connect_timeout : float or str, optional
+        Seconds to reach a scheduler given by address, handshake included
+        (default :func:`scheduler_timeout`).
 
     Returns
     -------
@@ -169,11 +247,18 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
             cluster.close()
             raise
     else:
+        if connect_timeout is None:
+            timeout = scheduler_timeout()
+        else:
+            from dask.utils import parse_timedelta
+
+            timeout = float(parse_timedelta(connect_timeout, default="seconds"))
+        probe_scheduler(address, timeout)
         try:
-            client = Client(address, timeout=connect_timeout)
-        except (OSError, TimeoutError, ValueError) as exc:
+            client = Client(address, timeout=timeout)
+        except (Exception, MemoryError) as exc:
             msg = " ".join(str(exc).split()) or type(exc).__name__
-            raise DaskUnavailable(f"cannot connect to the dask scheduler at {address} ({msg})") from None
+            raise DaskUnavailable(f"could not reach a dask scheduler at {address} within {timeout:g} s ({msg})") from None
     executor = DaskExecutor(client, retries=retries)
 
     def close() -> None:

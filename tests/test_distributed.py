@@ -212,7 +212,7 @@ def test_unreachable_scheduler_is_a_one_line_error():
         pytest.skip("dask.distributed is not installed")
     from chaosynth.distributed import dask_executor
 
-    with pytest.raises(ChaosynthError, match="cannot connect to the dask scheduler at tcp://127.0.0.1:9"):
+    with pytest.raises(ChaosynthError, match="could not reach a dask scheduler at tcp://127.0.0.1:9 within 1 s"):
         dask_executor("tcp://127.0.0.1:9", connect_timeout="1s")
 
 
