@@ -5,7 +5,7 @@ BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 DEMO   := demo-output
 
-.PHONY: install test demo bench lint clean
+.PHONY: install test fuzz demo bench lint clean
 
 install: $(STAMP)
 
@@ -17,6 +17,13 @@ $(STAMP): pyproject.toml
 
 test: install
 	$(BIN)/python -m pytest -q
+
+# Many more fuzz examples than CI (random seeds); counts of examples and outcomes in fuzz-report.jsonl.
+FUZZ_EXAMPLES ?= 2000
+fuzz: install
+	rm -f fuzz-report.jsonl
+	CHAOSYNTH_FUZZ_EXAMPLES=$(FUZZ_EXAMPLES) CHAOSYNTH_FUZZ_REPORT=fuzz-report.jsonl $(BIN)/python -m pytest -q tests/fuzz
+	cat fuzz-report.jsonl
 
 demo: install
 	mkdir -p $(DEMO)
@@ -32,4 +39,4 @@ lint: install
 	$(BIN)/ruff check chaosynth tests benchmarks
 
 clean:
-	rm -rf $(DEMO) .pytest_cache
+	rm -rf $(DEMO) .pytest_cache fuzz-report.jsonl
