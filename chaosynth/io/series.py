@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -90,11 +91,13 @@ def _parse_fast(body: list[str], is_csv: bool) -> Series | None:
         return None
     width = len(split(lines[0]))
     try:
-        if is_csv:
-            data = np.loadtxt(lines, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
-        else:
-            data = np.loadtxt([ln.replace(",", " ") for ln in lines], dtype=np.float64, ndmin=2, comments=None)
-    except (ValueError, TypeError, IndexError):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # e.g. "input contained no data": leave it to the exact parser
+            if is_csv:
+                data = np.loadtxt(lines, delimiter=",", dtype=np.float64, ndmin=2, comments=None)
+            else:
+                data = np.loadtxt([ln.replace(",", " ") for ln in lines], dtype=np.float64, ndmin=2, comments=None)
+    except (ValueError, TypeError, IndexError, Warning):
         return None
     if data.shape != (len(lines), width):
         return None
@@ -118,7 +121,9 @@ def read_series(path) -> Series:
     p = input_file(path)
     if p.suffix.lower() == ".npy":
         try:
-            arr = np.load(p, allow_pickle=False)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")  # a damaged header can make Python warn while parsing it
+                arr = np.load(p, allow_pickle=False)
         except Exception as exc:  # numpy raises several types for bad files
             raise InputError(f"{p.name}: not a readable .npy array ({exc})") from None
         if arr.ndim == 1:

@@ -121,3 +121,25 @@ def test_special_files_are_not_regular_files(tmp_path, kind):
         r = CliRunner().invoke(main, args)
         _one_line(r, 1, "not a regular file")
     assert sorted(p.name for p in tmp_path.iterdir()) == (["pipe.avi"] if kind == "fifo" else [])
+
+
+def test_series_readers_print_no_stray_warnings(tmp_path, recwarn):
+    import io
+
+    from chaosynth.errors import InputError
+    from chaosynth.io.series import read_series
+
+    p = tmp_path / "odd.txt"
+    p.write_text("1 2\n,\n3 4\n")  # lines of only a comma: numpy's parser warned "input contained no data"
+    s = read_series(p)
+    assert s.values.tolist() == [[1.0, 2.0], [3.0, 4.0]]
+    (tmp_path / "commas.txt").write_text(",\n,\n")
+    with pytest.raises(InputError, match="commas.txt"):
+        read_series(tmp_path / "commas.txt")
+    buf = io.BytesIO()
+    np.save(buf, np.zeros((30, 2)))
+    data = buf.getvalue().replace(b"'descr'", b"'de\\:r'")  # found by the fuzz suite: a SyntaxWarning/DeprecationWarning
+    (tmp_path / "bad.npy").write_bytes(data)
+    with pytest.raises(InputError, match="bad.npy"):
+        read_series(tmp_path / "bad.npy")
+    assert not [str(w.message) for w in recwarn.list]

@@ -42,15 +42,22 @@ def _report():
 
 
 def _outcome(kind: str, fn):
-    """Run ``fn``; a ChaosynthError counts as a refusal, anything else propagates (a failure)."""
-    try:
-        out = fn()
-    except ChaosynthError as exc:
-        msg = str(exc)
-        assert msg and "\n" not in msg and "Traceback" not in msg, msg
-        OUTCOMES[(kind, "refused")] += 1
-        return None
-    OUTCOMES[(kind, "read")] += 1
+    """Run ``fn``; a ChaosynthError counts as a refusal, anything else (or any warning) is a failure."""
+    import warnings
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        try:
+            out = fn()
+        except ChaosynthError as exc:
+            msg = str(exc)
+            assert msg and "\n" not in msg and "Traceback" not in msg, msg
+            OUTCOMES[(kind, "refused")] += 1
+            out = None
+        else:
+            OUTCOMES[(kind, "read")] += 1
+    # a warning would reach the user's terminal as a raw extra line
+    assert not caught, [str(w.message) for w in caught]
     return out
 
 
