@@ -125,7 +125,8 @@ def probe_scheduler(address: str, timeout: float) -> None:
     except (TimeoutError, socket.timeout):
         raise DaskUnavailable(late) from None
     except EOFError:
-        raise DaskUnavailable(f"{address} is not a dask scheduler (it closed the connection without a dask handshake)") from None
+        raise DaskUnavailable(
+            f"{address} is not a dask scheduler (it closed the connection without a dask handshake)") from None
     except OSError as exc:
         raise DaskUnavailable(f"{late} ({exc.strerror or type(exc).__name__})") from None
     if b"pickle-protocol" not in body:
@@ -258,7 +259,8 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
             client = Client(address, timeout=timeout)
         except (Exception, MemoryError) as exc:
             msg = " ".join(str(exc).split()) or type(exc).__name__
-            raise DaskUnavailable(f"could not reach a dask scheduler at {address} within {timeout:g} s ({msg})") from None
+            raise DaskUnavailable(
+                f"could not reach a dask scheduler at {address} within {timeout:g} s ({msg})") from None
     executor = DaskExecutor(client, retries=retries)
 
     def close() -> None:

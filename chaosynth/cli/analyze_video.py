@@ -12,7 +12,6 @@ clip length from the last frame.
 from __future__ import annotations
 
 import math
-from pathlib import Path
 
 import click
 import numpy as np

@@ -121,7 +121,8 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
 @click.argument("folder", type=click.Path(file_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), required=True,
               help="Folder of the outputs (created if missing): <stem>.synth<ext> per clip.")
-@click.option("--frames-factor", type=FiniteFloat(min=1, min_open=True, max=MAX_FRAMES_FACTOR), default=3.0, show_default=True,
+@click.option("--frames-factor", type=FiniteFloat(min=1, min_open=True, max=MAX_FRAMES_FACTOR), default=3.0,
+              show_default=True,
               help="Length of each output as a multiple of its input's length.")
 @click.option("--pattern", default="*.avi", show_default=True, help="Which entries of FOLDER to process (glob).")
 @click.option("--ext", type=click.Choice(WRITABLE), default=None,

@@ -138,7 +138,7 @@ def test_series_readers_print_no_stray_warnings(tmp_path, recwarn):
         read_series(tmp_path / "commas.txt")
     buf = io.BytesIO()
     np.save(buf, np.zeros((30, 2)))
-    data = buf.getvalue().replace(b"'descr'", b"'de\\:r'")  # found by the fuzz suite: a SyntaxWarning/DeprecationWarning
+    data = buf.getvalue().replace(b"'descr'", b"'de\\:r'")  # found by fuzzing: an escape warning
     (tmp_path / "bad.npy").write_bytes(data)
     with pytest.raises(InputError, match="bad.npy"):
         read_series(tmp_path / "bad.npy")

@@ -68,7 +68,8 @@ def test_series_steps_and_auto(tmp_path, one_gb):
 
 
 def test_mocap_and_evaluate(tmp_path, clip):
-    r = CliRunner().invoke(main, ["mocap", str(SAMPLES / "07_01.amc"), "-n", str(10**15), "-o", str(tmp_path / "o.amc")])
+    r = CliRunner().invoke(main, ["mocap", str(SAMPLES / "07_01.amc"), "-n", str(10**15),
+                                  "-o", str(tmp_path / "o.amc")])
     _one_line(r, f"--frames {10**15}")
     r = CliRunner().invoke(main, ["evaluate", str(clip), "--length", "1e30", "-q"])
     _one_line(r, "--length 1e+30")
@@ -103,7 +104,6 @@ def test_out_of_memory_names_the_real_cause(clip, tmp_path, monkeypatch):
 
 
 def test_available_memory_follows_rlimit():
-    import resource
     import subprocess
     import sys
 

@@ -27,8 +27,8 @@ from hypothesis import strategies as st
 from chaosynth.errors import ChaosynthError
 
 EXAMPLES = int(os.environ.get("CHAOSYNTH_FUZZ_EXAMPLES", "25"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=timedelta(seconds=5), derandomize="CHAOSYNTH_FUZZ_EXAMPLES" not in os.environ,
-                suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large], database=None)
+FUZZ = settings(max_examples=EXAMPLES, deadline=timedelta(seconds=5),
+                derandomize="CHAOSYNTH_FUZZ_EXAMPLES" not in os.environ, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large], database=None)
 OUTCOMES: collections.Counter = collections.Counter()
 
 
@@ -216,7 +216,7 @@ pull = 1.0
 
 _names = st.sampled_from(["patch", "overlap", "bandwidth", "neighbours", "neighbors", "kernel", "jobs", "lag",
                           "consistent", "local-linear", "pull", "frames", "fps", "gray", "crf", "x", ""])
-_values = st.one_of(st.integers(-10**30, 10**30).map(str), st.floats(width=64).map(lambda v: repr(v).replace("inf", "inf")),
+_values = st.one_of(st.integers(-10**30, 10**30).map(str), st.floats(width=64).map(repr),
                     st.sampled_from(["true", "false", '"gaussian"', '"x"', "[1, 2]", "{a = 1}", "1e400", "nan",
                                      "-inf", "1979-05-27", '""', "[]", "3.7"]))
 _tables = st.sampled_from(["texture", "series", "mocap", "evaluate", "batch", "analyze", "textur", "render",
