@@ -6,7 +6,9 @@ temporary output behind and the pool workers running.  Inside
 :func:`signals_as_interrupts` each of SIGINT, SIGTERM and SIGHUP ends the pool
 workers and raises :class:`Terminated` (a ``KeyboardInterrupt``) in the main
 thread, so every ``finally`` and the atomic writers clean up as for Ctrl-C.
-A second signal during the clean-up is ignored.
+A second signal during the clean-up is ignored, and one arriving while an
+output is renamed into place waits until the rename is done (the output ends
+complete or absent, never half-replaced).
 """
 
 from __future__ import annotations
@@ -46,8 +48,13 @@ def signals_as_interrupts() -> Iterator[None]:
     fired = []
 
     def handler(signum, _frame):
+        from chaosynth.io import atomic
+
         if fired:
             return  # already cleaning up
+        if atomic.in_final_rename():
+            atomic.hold_signal(signum)  # raised again when the output is in place
+            return
         fired.append(signum)
         from chaosynth.parallel import terminate_workers
 

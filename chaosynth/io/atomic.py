@@ -252,17 +252,57 @@ def rename_noreplace(src: Path, dst: Path) -> None:
 def _replace_folder(tmp: Path, out: Path) -> None:
     """Put the finished folder ``tmp`` in place of the existing (checked) folder ``out``."""
     aside = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".old", dir=out.parent))
-    os.rename(out, aside)  # onto the empty ``aside``
+    moved = False
     try:
+        os.rename(out, aside)  # onto the empty ``aside``
+        moved = True
         os.rename(tmp, out)
     except BaseException:
+        if moved:
+            with contextlib.suppress(OSError):
+                os.rename(aside, out)
         with contextlib.suppress(OSError):
-            os.rename(aside, out)
+            os.rmdir(aside)
         raise
     shutil.rmtree(aside, ignore_errors=True)
 
 
+_CRITICAL: list[int] = []  # depth of the final-rename sections now running
+_HELD: list[int] = []  # signals that arrived during one
+
+
+def in_final_rename() -> bool:
+    """True while an output is being renamed into place (a signal handler should wait: :func:`hold_signal`)."""
+    return bool(_CRITICAL)
+
+
+def hold_signal(signum: int) -> None:
+    """Record ``signum`` to be raised again once the rename in progress is done."""
+    _HELD.append(int(signum))
+
+
+@contextlib.contextmanager
+def _critical() -> Iterator[None]:
+    """The final rename(s): a CLI signal handler holds its signal until they are done (complete or absent)."""
+    _CRITICAL.append(1)
+    try:
+        yield
+    finally:
+        _CRITICAL.pop()
+        if not _CRITICAL and _HELD:
+            import signal
+
+            signum = _HELD[0]
+            _HELD.clear()
+            signal.raise_signal(signum)  # now handled as usual
+
+
 def _finish(tmp: Path, out: Path, directory: bool) -> None:
+    with _critical():
+        _finish_now(tmp, out, directory)
+
+
+def _finish_now(tmp: Path, out: Path, directory: bool) -> None:
     claimed = _NO_REPLACE.get()
     replace = not (claimed is not None and out in claimed)
     if replace and os.path.lexists(out):

@@ -124,3 +124,30 @@ def test_signal_during_writing_removes_the_temporary(tmp_path):
     assert info.value.exit_code == 143
     assert list(tmp_path.iterdir()) == []
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored
+
+
+def test_signal_during_the_final_rename_is_held_until_it_is_done(tmp_path, monkeypatch):
+    from chaosynth.cli.signals import Terminated, signals_as_interrupts
+    from chaosynth.io import atomic
+
+    out = tmp_path / "frames"
+    atomic_path = atomic.atomic_path
+    with atomic_path(out, directory=True) as tmp:
+        (tmp / "frame_00000.png").write_bytes(b"old")
+    real = atomic.os.rename
+    calls = []
+
+    def rename(a, b):  # the signal arrives between moving the old folder aside and moving the new one in
+        calls.append((a, b))
+        real(a, b)
+        if len(calls) == 1:
+            os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(atomic.os, "rename", rename)
+    with pytest.raises(Terminated):
+        with signals_as_interrupts():
+            with atomic_path(out, directory=True) as tmp:
+                (tmp / "frame_00000.png").write_bytes(b"new")
+    monkeypatch.undo()
+    assert (out / "frame_00000.png").read_bytes() == b"new"  # complete, and nothing left aside
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["frames"]
