@@ -96,7 +96,7 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
     ml = default_max_lag(t) if max_lag is None else int(max_lag)
     if ml > t - 3:
         raise InputError(f"{p.name}: --max-lag {ml} is too large for {t} frames (at most {t - 3})")
-    if not (frames != frames[:1]).any():
+    if not any(np.any(f != frames[0]) for f in frames[1:]):  # frame by frame: no clip-sized mask
         raise InputError(f"{p.name}: every pixel is constant over the {t} frames; there is no motion to analyse")
     stride = 1 if h * w <= MAX_PIXELS else int(math.ceil(math.sqrt(h * w / MAX_PIXELS)))
     sub = frames[:, ::stride, ::stride]
