@@ -19,6 +19,7 @@ import pytest
 from chaosynth.io.video import write_video
 
 REPO = Path(__file__).resolve().parents[2]
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"), reason="reads /proc for the workers")
 
 
 def _children(pid: int) -> list[int]:
