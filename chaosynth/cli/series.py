@@ -79,6 +79,10 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     s, constant = load_for_model(input)
     select = resolve_select(select, fixed=params.lags is not None or params.dims is not None,
                             n_samples=s.values.shape[0], kernel=params.method == "kernel")
+    from chaosynth.resources import check_motion_memory
+
+    check_motion_memory(s.values.shape[0], s.values.shape[1], steps, option=f"--steps {steps}",
+                        auto=params.auto, unit="rows")
     for name in constant:
         info(f"note: channel {name} is constant; it is carried unchanged", quiet)
     if select == "skill" and params.method != "kernel":
