@@ -95,11 +95,26 @@ def format_bytes(n: float) -> str:
     return f"{n:.3g} TB"  # pragma: no cover
 
 
-def texture_memory(n_frames: int, height: int, width: int, channels: int, n_new: int, *, patch: int,
+def texture_memory(n_frames: int, height: int, width: int, channels: int, n_new: int, *, patch: int | None,
                    workers: int, method: str = "kernel") -> int:
-    """Estimated peak bytes of a texture synthesis (parent and workers together)."""
+    """Estimated peak bytes of a texture synthesis (parent and workers together).
+
+    ``method="coherent"`` runs in the parent alone: the uint8 input and
+    output, a few float32 frame canvases, and a T x T distance table per
+    patch (measured: 1280x720 grey, 100 frames -> 300: 0.42 GB).
+    """
     samples = height * width * channels
+    if method == "coherent":
+        size = max(24, int(patch or 24))
+        stride = max(1, size - int(round(0.375 * size)))
+        n_patches = (height // stride + 2) * (width // stride + 2)
+        return (PROCESS_BASE_BYTES + 2 * n_frames * samples + 4 * n_frames * n_frames * n_patches
+                + 24 * samples + n_new * (samples + 8 * n_patches + 8))  # output, labels per patch
     base = PROCESS_BASE_BYTES * (1 + max(0, workers if workers > 1 else 0)) + 10 * n_frames * samples
+    if patch is None:
+        from chaosynth.texture.pipeline import KERNEL_PATCH
+
+        patch = KERNEL_PATCH
     if method != "kernel":
         return base + n_new * samples * BASELINE_BYTES_PER_SAMPLE
     p = min(patch, height) * min(patch, width) * channels

@@ -43,13 +43,21 @@ def test_texture_absurd_frames(clip, tmp_path):
 
 
 def test_texture_frames_over_the_available_memory(clip, tmp_path, one_gb):
-    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "2000000", "-j", "1", "-o", str(tmp_path / "o.avi")])
+    # coherent (the default) holds little per frame: 20 million frames of 16x16 do not fit in 1 GB
+    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "20000000", "-j", "1", "-o", str(tmp_path / "o.avi")])
+    err = _one_line(r, "--frames 20000000", "1 GB is available", "at most about")
+    fit = int(err.split("at most about ")[1].split()[0])
+    assert 1000 < fit < 20_000_000
+    # what it says fits does fit the estimate
+    need = resources.texture_memory(20, 16, 16, 1, fit, patch=None, workers=1, method="coherent")
+    assert need <= 1024**3 < resources.texture_memory(20, 16, 16, 1, fit + 10, patch=None, workers=1,
+                                                      method="coherent")
+    # the kernel method's estimate (per-patch workers) is its own
+    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "2000000", "-j", "1", "--method", "kernel",
+                                  "-o", str(tmp_path / "o.avi")])
     err = _one_line(r, "--frames 2000000", "1 GB is available", "at most about")
     fit = int(err.split("at most about ")[1].split()[0])
-    assert 1000 < fit < 2_000_000
-    # what it says fits does fit the estimate
-    need = resources.texture_memory(20, 16, 16, 1, fit, patch=25, workers=1)
-    assert need <= 1024**3 < resources.texture_memory(20, 16, 16, 1, fit + 10, patch=25, workers=1)
+    assert resources.texture_memory(20, 16, 16, 1, fit, patch=25, workers=1) <= 1024**3
 
 
 def test_small_runs_pass_the_check(clip, tmp_path, one_gb):
@@ -79,7 +87,9 @@ def test_batch_clip_too_long_fails_alone(tmp_path, clip, one_gb):
     src = tmp_path / "in"
     src.mkdir()
     clip.rename(src / "a.avi")
-    r = CliRunner().invoke(main, ["batch", str(src), "-o", str(tmp_path / "out"), "--frames-factor", "9000", "-j", "1"])
+    # the per-patch kernel method holds its forecasts per worker: 9000x a clip does not fit in 1 GB
+    r = CliRunner().invoke(main, ["batch", str(src), "-o", str(tmp_path / "out"), "--frames-factor", "9000", "-j", "1",
+                                  "--method", "kernel"])
     assert r.exit_code == 1 and "a.avi: failed: --frames-factor 9000" in r.stdout, r.output
 
 
