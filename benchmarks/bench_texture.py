@@ -19,7 +19,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "dynamic-textures"
 
-from chaosynth.cli.texture import TEXTURE_MODEL  # noqa: E402
+from chaosynth import presets  # noqa: E402
 from chaosynth.io.video import read_video  # noqa: E402
 from chaosynth.metrics import texture_report, windowed_mean_drift, windowed_std_ratio  # noqa: E402
 from chaosynth.parallel import make_executor  # noqa: E402
@@ -37,8 +37,10 @@ CLIPS = [
     ("dyntex-clips/55fa210_boiling_water.avi", 128),
 ]
 
-DEFAULT = dict(patch=25, overlap=10, params=PredictParams(standardize="none", **TEXTURE_MODEL))
-PAPER = dict(patch=25, overlap=0, params=PredictParams(standardize="none", bandwidth=0.5, pull=1.0,
+# the texture command's kernel model (--method kernel): the measured settings on the kernel grid
+DEFAULT = dict(patch=presets.KERNEL_PATCH, overlap=presets.KERNEL_OVERLAP,
+               params=PredictParams(standardize=presets.TEXTURE_STANDARDIZE, **presets.TEXTURE_MODEL))
+PAPER = dict(patch=presets.KERNEL_PATCH, overlap=0, params=PredictParams(standardize="none", bandwidth=0.5, pull=1.0,
                                                        consistent=False, branch=False))
 
 

@@ -53,6 +53,7 @@ from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
+from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH, MOCAP_FPS, MOCAP_MIN_FRAMES, TEXTURE_MIN_FRAMES
 
 __all__ = [
     "DEFAULT_LENGTH",
@@ -80,7 +81,7 @@ HORIZONS = {
     "series": (1, 5, 10, 25, 50, 100, "all"),
 }
 #: Fewest training frames per kind (the embedding needs a few cycles).
-MIN_TRAIN = {"video": 12, "mocap": 32, "series": 16}
+MIN_TRAIN = {"video": TEXTURE_MIN_FRAMES, "mocap": MOCAP_MIN_FRAMES, "series": 16}
 VALID_THRESHOLD = 0.5
 #: Smallest frame side with appearance figures (SSIM's 7x7 window).
 APPEARANCE_MIN_SIDE = 7
@@ -395,8 +396,6 @@ def evaluate_video(
     horizons = HORIZONS["video"]
     summary = _base_summary("video", t, n_train, n_long, s0, methods, train_fraction, horizons)
     summary["size"] = [int(h), int(w), int(c)]
-    from chaosynth.texture.pipeline import KERNEL_OVERLAP, KERNEL_PATCH
-
     # the kernel model's grid (coherent output moves its grid every frame: no fixed border lines)
     kp = KERNEL_PATCH if patch is None else int(patch)
     ko = KERNEL_OVERLAP if overlap is None else int(overlap)
@@ -468,7 +467,7 @@ def evaluate_motion(
     values: np.ndarray,
     methods: Mapping[str, PredictParams],
     *,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     train_fraction: float = DEFAULT_TRAIN_FRACTION,
     length: float = DEFAULT_LENGTH,
     synth_options: Mapping | None = None,

@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING
 
-from chaosynth.predict import make_predictor
-from chaosynth.predict.base import Predictor
+from chaosynth.presets import MODEL
+
+if TYPE_CHECKING:  # pragma: no cover
+    from chaosynth.predict.base import Predictor
 
 
 @dataclass(frozen=True)
@@ -14,28 +17,31 @@ class PredictParams:
 
     ``method`` names a registered predictor (``kernel`` or a baseline); the other
     fields configure the kernel model and are ignored by baselines except
-    ``seed`` and ``n_components``.
+    ``seed`` and ``n_components``.  The defaults are the paper's settings,
+    :data:`chaosynth.presets.MODEL`; each command's measured settings are
+    :data:`chaosynth.presets.TEXTURE_PARAMS`, :data:`~chaosynth.presets.MOCAP_PARAMS`
+    and :data:`~chaosynth.presets.SERIES_PARAMS`.
     """
 
-    method: str = "kernel"
-    neighbours: int = 8
-    bandwidth: float = 0.5
-    kernel: str = "gaussian"
-    univariate: bool = False
-    lags: tuple[int, ...] | None = None
-    dims: tuple[int, ...] | None = None
-    max_lag: int | None = None
-    max_dim: int = 10
-    dim_method: str = "fnn"
-    fnn_threshold: float = 0.05
-    pull: float = 1.0
-    local_linear: bool = False
-    branch: bool = True
-    consistent: bool = True
-    auto: bool = False
-    standardize: str = "channel"
-    n_components: int = 20
-    seed: int = 0
+    method: str = MODEL["method"]
+    neighbours: int = MODEL["neighbours"]
+    bandwidth: float = MODEL["bandwidth"]
+    kernel: str = MODEL["kernel"]
+    univariate: bool = MODEL["univariate"]
+    lags: tuple[int, ...] | None = MODEL["lags"]
+    dims: tuple[int, ...] | None = MODEL["dims"]
+    max_lag: int | None = MODEL["max_lag"]
+    max_dim: int = MODEL["max_dim"]
+    dim_method: str = MODEL["dim_method"]
+    fnn_threshold: float = MODEL["fnn_threshold"]
+    pull: float = MODEL["pull"]
+    local_linear: bool = MODEL["local_linear"]
+    branch: bool = MODEL["branch"]
+    consistent: bool = MODEL["consistent"]
+    auto: bool = MODEL["auto"]
+    standardize: str = MODEL["standardize"]
+    n_components: int = MODEL["n_components"]
+    seed: int = MODEL["seed"]
 
     def kernel_options(self) -> dict:
         d = asdict(self)
@@ -45,6 +51,8 @@ class PredictParams:
 
     def build(self, **overrides) -> Predictor:
         """A fresh, unfitted predictor for these settings."""
+        from chaosynth.predict import make_predictor
+
         if self.method == "kernel":
             opts = self.kernel_options()
             opts.update(overrides)
@@ -59,13 +67,24 @@ class PredictParams:
 
 @dataclass(frozen=True)
 class TextureParams:
-    """Texture synthesis settings (see ``chaosynth.texture.pipeline``)."""
+    """Texture synthesis settings: the arguments of :func:`chaosynth.texture.pipeline.synthesize_texture` in one bundle.
+
+    ``patch``/``overlap`` ``None``: from the content for ``coherent``,
+    :data:`~chaosynth.presets.KERNEL_PATCH`/:data:`~chaosynth.presets.KERNEL_OVERLAP`
+    for ``kernel``; ``predict`` defaults to :data:`chaosynth.presets.TEXTURE_PARAMS`.
+    """
 
     frames: int
-    patch: int = 25
-    overlap: int = 6
+    patch: int | None = None
+    overlap: int | None = None
     gray: bool = False
     start: int | None = None
     continuation_only: bool = False
     jobs: int | None = None
-    predict: PredictParams = field(default_factory=lambda: PredictParams(standardize="none"))
+    predict: PredictParams = field(default_factory=lambda: _texture_params())
+
+
+def _texture_params() -> PredictParams:
+    from chaosynth import presets
+
+    return presets.TEXTURE_PARAMS

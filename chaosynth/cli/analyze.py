@@ -8,7 +8,8 @@ import click
 import numpy as np
 
 from chaosynth.cli.options import emit_json, info, json_option, quiet_option
-from chaosynth.cli.series import SERIES_MODEL, resolve_select, select_option, selection_line, tune_kh_option
+from chaosynth import presets
+from chaosynth.cli.series import resolve_select, select_option, selection_line, tune_kh_option
 from chaosynth.embedding import estimate_embedding
 from chaosynth.embedding.estimate import default_max_lag
 from chaosynth.errors import InputError
@@ -63,10 +64,9 @@ def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, selec
     sel = None
     if select == "skill":
         from chaosynth.embedding.skill import select_by_skill
-        from chaosynth.params import PredictParams
 
         info("choosing lag and dimension by held-out forecast skill...", quiet)
-        opts = PredictParams(**SERIES_MODEL).build().model_options()
+        opts = presets.SERIES_PARAMS.build().model_options()
         sel = select_by_skill(x, estimate=est, tune_kh=tune_kh, max_dim=max_dim, model_options=opts)
     chans = [
         {"name": n, "lag": int(l), "dim": int(d), "lag_rule": lr, "dim_rule": dr, "constant": bool(c)}

@@ -12,17 +12,19 @@ clip length from the last frame.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import click
 import numpy as np
 
+from chaosynth import presets
 from chaosynth.cli.options import emit_json, info
 from chaosynth.errors import InputError
 
 MAX_PIXELS = 128 * 128
-PATCH = 25
-MIN_FRAMES = 12
+PATCH = presets.KERNEL_PATCH
+MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
 
 
 def _hist_stats(values: np.ndarray) -> dict:
@@ -51,7 +53,6 @@ def _parse_pixel(value: str, h: int, w: int) -> tuple[int, int]:
 
 def _attractor(frames: np.ndarray, row: int, col: int):
     """Fit the texture kernel model on the 25x25 patch around (row, col); project rows and a forecast."""
-    from chaosynth.cli.evaluate import command_defaults, method_params
     from chaosynth.errors import ChaosynthError
     from chaosynth.plots_video import attractor_projection
 
@@ -61,7 +62,7 @@ def _attractor(frames: np.ndarray, row: int, col: int):
     x0 = int(np.clip(col - pw // 2, 0, w - pw))
     box = (y0, y0 + ph, x0, x0 + pw)
     x = frames[:, y0 : y0 + ph, x0 : x0 + pw].reshape(t, -1).astype(np.float64)
-    params = method_params(command_defaults(None, "texture"), ["kernel"], standardize="none")["kernel"]
+    params = replace(presets.TEXTURE_PARAMS, method="kernel")
     try:
         model = params.build().fit(x)
         if getattr(model, "layout_", None) is None:

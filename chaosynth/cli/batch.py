@@ -19,7 +19,8 @@ from chaosynth.cli.options import (
     MAX_FRAMES_FACTOR, FiniteFloat, texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
-from chaosynth.cli.texture import MIN_FRAMES, TEXTURE_METHOD, TEXTURE_MODEL
+from chaosynth import presets
+from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES
 from chaosynth.errors import ChaosynthError, InputError
 
 WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
@@ -124,7 +125,7 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
               help="Output format (default: the input's extension, .avi when that cannot be written).")
 @texture_grid_options
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
-@model_options(method=TEXTURE_METHOD, **TEXTURE_MODEL)
+@model_options(**presets.command_defaults("batch"))
 @quiet_option
 @force_option
 @json_option
@@ -147,7 +148,7 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     if dst.exists() and not dst.is_dir():
         raise InputError(f"output {dst} exists and is not a folder")
-    params = predict_params(kw, standardize="none")
+    params = predict_params(kw, standardize=presets.TEXTURE_STANDARDIZE)
     inputs = list_inputs(src, pattern, dst)
     if not inputs:
         raise InputError(f"{src}: nothing matches {pattern!r}")

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import importlib
 import time
 from dataclasses import replace
 from pathlib import Path
 
 import click
 
+from chaosynth import presets
 from chaosynth.cli.options import (
     FPS, FiniteFloat, Progress, emit_json, force_option, info, jobs_option, json_option, quiet_option,
 )
@@ -52,15 +52,9 @@ def parse_methods(value: str | None, kind: str = "video") -> list[str]:
 
 
 def command_defaults(ctx: click.Context | None, name: str) -> dict:
-    """Option defaults of the command ``name`` (its measured model settings), with its --config table."""
-    try:
-        cmd = importlib.import_module(f"chaosynth.cli.{name}").command
-    except ModuleNotFoundError as exc:
-        if exc.name != f"chaosynth.cli.{name}":
-            raise
-        cmd = importlib.import_module("chaosynth.cli.series").command
-    probe = click.Context(cmd)
-    out = {p.name: p.get_default(probe) for p in cmd.params if p.name and isinstance(p, click.Option)}
+    """Model option defaults of the command ``name`` (:func:`chaosynth.presets.command_defaults`),
+    updated by its --config table (already checked against that command's options)."""
+    out = presets.command_defaults(name)
     root = ctx.find_root() if ctx is not None else None
     if root is not None and root.default_map:
         out.update(root.default_map.get(name, {}))
@@ -221,7 +215,7 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
     from chaosynth.parallel import make_executor
 
     d = command_defaults(ctx, "texture")
-    params = method_params(d, names, standardize="none")
+    params = method_params(d, names, standardize=presets.TEXTURE_STANDARDIZE)
     clip = read_video(inp, gray=gray, max_frames=max_frames)
     frames, notes = E.prepare_frames(clip.frames, crop=crop, downscale=downscale, gray=gray and not clip.is_gray)
     if max_frames is not None and clip.n_frames >= max_frames:
@@ -260,7 +254,7 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
     d = command_defaults(ctx, "mocap")
     extra = {"standardize": d["standardize"]} if "standardize" in d else {}
     params = method_params(d, names, **extra)
-    rate = float(fps or 120.0)
+    rate = float(fps or presets.MOCAP_FPS)
     skeleton = read_asf(skel_path)
     motion = read_amc(inp, skeleton, fps=rate)
     values = motion.values

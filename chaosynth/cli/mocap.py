@@ -11,12 +11,13 @@ import click
 from chaosynth.cli.options import (
     FPS, FiniteFloat, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
+from chaosynth import presets
 from chaosynth.errors import InputError
 
-#: Measured defaults for CMU walks (BENCHMARKS.md, "Motion capture"); kept in
-#: step with :data:`chaosynth.mocap.pipeline.MOCAP_PARAMS` by a test.
-MOCAP_MODEL = dict(neighbours=2, bandwidth=0.5, pull=0.8, local_linear=False)
-MOCAP_STANDARDIZE = "global"
+# The defaults live in chaosynth.presets (the pipeline's MOCAP_PARAMS is built from the same
+# values); these names stay importable.
+MOCAP_MODEL = presets.MOCAP_MODEL
+MOCAP_STANDARDIZE = presets.MOCAP_STANDARDIZE
 
 
 from chaosynth.jsonsafe import jsonable as _plain  # noqa: E402
@@ -73,7 +74,7 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True,
               help="Total length of the output in frames (the input frames 0..START included).")
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Last input frame kept (default: the last).")
-@click.option("--fps", type=FiniteFloat(min=0, min_open=True, max=100000.0), default=120.0, show_default=True,
+@click.option("--fps", type=FiniteFloat(min=0, min_open=True, max=100000.0), default=presets.MOCAP_FPS, show_default=True,
               help="Frame rate of an AMC motion (AMC files do not store it; CMU is 120). A BVH has its Frame Time.")
 @click.option("--bvh", type=click.Path(dir_okay=False), default=None, help="Also write the result as BVH.")
 @click.option("--render", type=click.Path(), default=None,
@@ -97,7 +98,7 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @click.option("--scheduler", default=None,
               help="Run the synthesis as one task on a dask.distributed scheduler (address or 'local').")
 @click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on 2/3, predict the rest) to the summary.")
-@model_options(**MOCAP_MODEL)
+@model_options(**presets.command_defaults("mocap"))
 @quiet_option
 @force_option
 @json_option

@@ -8,6 +8,7 @@ import sys
 
 import click
 
+from chaosynth import presets
 from chaosynth.errors import ParameterError
 
 
@@ -61,8 +62,8 @@ force_option = click.option("--force", is_flag=True, help="Overwrite an existing
 json_option = click.option("--json", "as_json", is_flag=True, help="Print exactly one JSON object on stdout.")
 
 
-MODEL_DEFAULTS = dict(method="kernel", neighbours=8, bandwidth=0.5, kernel="gaussian", pull=1.0, local_linear=False,
-                      consistent=True)
+#: The paper's model settings every command starts from (:data:`chaosynth.presets.MODEL_DEFAULTS`).
+MODEL_DEFAULTS = presets.MODEL_DEFAULTS
 
 
 def texture_grid_options(f):
@@ -87,10 +88,11 @@ def texture_grid_options(f):
 def model_options(f=None, **defaults):
     """Options of the forecasting model, shared by series, texture, mocap and evaluate.
 
-    Use as ``@model_options`` or ``@model_options(bandwidth=0.25)`` to give a
-    command its own (measured) defaults.
+    Use as ``@model_options`` or ``@model_options(**presets.command_defaults("texture"))``
+    to give a command its own (measured) defaults; the rest are
+    :data:`chaosynth.presets.MODEL_OPTIONS`.
     """
-    d = {**MODEL_DEFAULTS, **defaults}
+    d = {**presets.MODEL_OPTIONS, **defaults}
 
     def deco(fn):
         opts = [
@@ -104,10 +106,11 @@ def model_options(f=None, **defaults):
                          show_default=True,
                          help="Kernel bandwidth in units of the attractor's nearest-neighbour spacing (paper: 0.5)."),
             click.option("--kernel", type=click.Choice(["gaussian", "epanechnikov"]), default=d["kernel"], show_default=True),
-            click.option("--univariate", is_flag=True, help="Embed each channel alone (the paper's comparison)."),
-            click.option("--lag", default=None, help="Delay: one value or a comma list per channel (default: mutual information)."),
-            click.option("--dim", default=None, help="Dimension: one value or a comma list (default: false nearest neighbours)."),
-            click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default="fnn", show_default=True),
+            click.option("--univariate", is_flag=True, default=d["univariate"],
+                         help="Embed each channel alone (the paper's comparison)."),
+            click.option("--lag", default=d["lag"], help="Delay: one value or a comma list per channel (default: mutual information)."),
+            click.option("--dim", default=d["dim"], help="Dimension: one value or a comma list (default: false nearest neighbours)."),
+            click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default=d["dim_method"], show_default=True),
             click.option("--pull", type=FiniteFloat(0, 1), default=d["pull"], show_default=True,
                          help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor."),
             click.option("--local-linear/--no-local-linear", default=d["local_linear"], show_default=True,
@@ -115,8 +118,9 @@ def model_options(f=None, **defaults):
             click.option("--consistent/--free-rows", "consistent", default=d["consistent"], show_default=True,
                          help="Rebuild each predicted row from known samples (consistent delays), or iterate the "
                               "full predicted row as the paper does."),
-            click.option("--auto", is_flag=True, help="Choose neighbours and bandwidth by leave-one-out one-step error."),
-            click.option("--seed", type=int, default=0, show_default=True, help="Seed of stochastic baselines."),
+            click.option("--auto", is_flag=True, default=d["auto"],
+                         help="Choose neighbours and bandwidth by leave-one-out one-step error."),
+            click.option("--seed", type=int, default=d["seed"], show_default=True, help="Seed of stochastic baselines."),
         ]
         for opt in reversed(opts):
             fn = opt(fn)

@@ -8,12 +8,14 @@ from pathlib import Path
 import click
 import numpy as np
 
+from chaosynth import presets
 from chaosynth.cli.options import emit_json, force_option, info, json_option, model_options, predict_params, quiet_option
 from chaosynth.embedding.skill import SELECT_METHODS, SERIES_SELECT, SERIES_TUNE_KH
 from chaosynth.errors import InputError
 
-#: The series command's own model defaults (also used by ``analyze`` for its skill selection).
-SERIES_MODEL = dict(local_linear=True)
+#: The series command's own model defaults (also used by ``analyze`` for its skill selection);
+#: they live in :data:`chaosynth.presets.SERIES_MODEL`.
+SERIES_MODEL = presets.SERIES_MODEL
 
 select_option = click.option(
     "--select", type=click.Choice(SELECT_METHODS), default=None,
@@ -41,7 +43,7 @@ from chaosynth.io.atomic import check_output
 from chaosynth.io.series import read_series, write_series
 
 
-def load_for_model(path: str, *, min_length: int = 8):
+def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH):
     """Read a series file and check it can be modelled; errors name the file."""
     s = read_series(path)
     name = Path(path).name
@@ -59,7 +61,7 @@ def load_for_model(path: str, *, min_length: int = 8):
 @click.argument("input", type=click.Path(dir_okay=False))
 @click.option("--steps", "-n", type=click.IntRange(min=1), required=True, help="New samples to forecast.")
 @click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows.")
-@model_options(**SERIES_MODEL)
+@model_options(**presets.command_defaults("series"))
 @select_option
 @tune_kh_option
 @quiet_option

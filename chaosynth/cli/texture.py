@@ -11,13 +11,13 @@ from chaosynth.cli.options import (
     FPS, texture_grid_options,
     Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
 )
+from chaosynth import presets
 from chaosynth.errors import InputError
 
-#: Measured defaults of the kernel model for textures (BENCHMARKS.md, "Texture settings").
-TEXTURE_MODEL = dict(bandwidth=0.25, neighbours=8, pull=0.8, consistent=False)
-#: The texture command's default method (BENCHMARKS.md, "Texture appearance").
-TEXTURE_METHOD = "coherent"
-MIN_FRAMES = 12
+# The defaults live in chaosynth.presets; these names stay importable.
+TEXTURE_MODEL = presets.TEXTURE_MODEL
+TEXTURE_METHOD = presets.TEXTURE_METHOD
+MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
 
 
 def default_output(inp: Path) -> Path:
@@ -39,7 +39,7 @@ def default_output(inp: Path) -> Path:
               help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")
 @click.option("--continuation-only", is_flag=True, help="Write only the new frames.")
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
-@model_options(method=TEXTURE_METHOD, **TEXTURE_MODEL)
+@model_options(**presets.command_defaults("texture"))
 @quiet_option
 @force_option
 @json_option
@@ -62,7 +62,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     check_output(out, force=force, inputs=[inp], directory=output_kind(out) == "png")
     if patch is not None and overlap is not None and overlap >= patch:
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
-    params = predict_params(kw, standardize="none")
+    params = predict_params(kw, standardize=presets.TEXTURE_STANDARDIZE)
     clip = read_video(inp, gray=gray, max_frames=input_frames)
     t = clip.n_frames
     if t < 2:

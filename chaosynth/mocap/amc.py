@@ -20,6 +20,7 @@ from chaosynth.errors import ParameterError
 from chaosynth.io.atomic import atomic_path
 from chaosynth.mocap._text import fail, read_lines, split_lines
 from chaosynth.mocap.asf import ROOT, Skeleton
+from chaosynth.presets import MOCAP_FPS
 
 DEFAULT_HEADER = (":FULLY-SPECIFIED", ":DEGREES")
 
@@ -56,7 +57,7 @@ class Motion:
     bone_order: tuple[str, ...] = ()
     header: tuple[str, ...] = DEFAULT_HEADER
     frame_numbers: np.ndarray = field(default=None)
-    fps: float = 120.0
+    fps: float = MOCAP_FPS
     verbatim: tuple = ()
     verbatim_values: np.ndarray = field(default=None, repr=False)
 
@@ -123,7 +124,7 @@ def _radians(header) -> bool:
     return any(h.strip().upper().startswith(":RADIANS") for h in header)
 
 
-def read_amc(path: str | os.PathLike, skeleton: Skeleton, *, fps: float = 120.0) -> Motion:
+def read_amc(path: str | os.PathLike, skeleton: Skeleton, *, fps: float = MOCAP_FPS) -> Motion:
     """Read an AMC file.
 
     Parameters
@@ -148,7 +149,7 @@ def read_amc(path: str | os.PathLike, skeleton: Skeleton, *, fps: float = 120.0)
     return _parse(lines, skeleton, name, fps)
 
 
-def parse_amc(text: str, skeleton: Skeleton, *, name: str = "<string>", fps: float = 120.0) -> Motion:
+def parse_amc(text: str, skeleton: Skeleton, *, name: str = "<string>", fps: float = MOCAP_FPS) -> Motion:
     """Parse AMC text; ``name`` is used in error messages."""
     return _parse(split_lines(text), skeleton, name, fps)
 

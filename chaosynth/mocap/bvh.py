@@ -31,6 +31,7 @@ from chaosynth.mocap.amc import format_number
 from chaosynth.mocap.asf import ROOT, Skeleton
 from chaosynth.mocap.rotations import euler_to_matrix, matrix_to_euler
 from chaosynth.mocap.skeleton import local_rotations, root_transform
+from chaosynth.presets import MOCAP_FPS
 
 #: Metres to the BVH length unit.
 UNITS = {"m": 1.0, "cm": 100.0, "mm": 1000.0, "in": 1.0 / 0.0254}
@@ -128,7 +129,7 @@ def write_bvh(
     path: str | os.PathLike,
     skeleton: Skeleton,
     values,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     *,
     rotation_order: str = "ZXY",
     units: str = "cm",

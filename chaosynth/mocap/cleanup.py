@@ -22,6 +22,7 @@ from __future__ import annotations
 import numpy as np
 
 from chaosynth.errors import ParameterError
+from chaosynth.presets import MOCAP_FPS
 
 #: Seam blending defaults: steps above this multiple of the recording's largest per-frame change are
 #: blended, over this many seconds.
@@ -76,7 +77,7 @@ def blend_seams(series: np.ndarray, start: int, reference: np.ndarray, *, limit:
     return x, n
 
 
-def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = 120.0, softness: float = 0.005,
+def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = MOCAP_FPS, softness: float = 0.005,
                contact: float = 0.02, gain: float = 1.0, keep_speed: bool = True) -> tuple[np.ndarray, float]:
     """Move the root so the supporting foot does not slide on the frames after ``start``.
 

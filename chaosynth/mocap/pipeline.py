@@ -38,6 +38,7 @@ from typing import Callable
 
 import numpy as np
 
+from chaosynth import presets
 from chaosynth.errors import ParameterError
 from chaosynth.mocap.amc import Motion
 from chaosynth.mocap.asf import Skeleton
@@ -52,21 +53,13 @@ __all__ = [
     "synthesize_positions", "fit_motion_model", "keep_contacts", "level_series", "observed_limits", "clamp_to",
 ]  # fmt: skip
 
-#: Kernel settings chosen for CMU walks (see BENCHMARKS.md, "Motion capture"): few neighbours with a
-#: narrow kernel (the attractor of a 2-3 stride clip is sparse, and averaging strides damps them),
-#: pull 0.8 (loop seams blended over a few frames, state held near the attractor), and degrees kept
-#: as they are ("global") so the big limbs, not the noisy near-still channels, choose the neighbours.
-MOCAP_PARAMS = PredictParams(neighbours=2, bandwidth=0.5, pull=0.8, standardize="global")
-
-#: Extra kernel arguments for mocap: a short embedding span (3% of the clip: 9 frames of 316) leaves
-#: rows for two whole strides, and ``loop`` makes the model cycle through all of them (see
-#: :func:`fit_series`) instead of settling into the last stride.
-MOCAP_MODEL_OPTIONS = {"max_span_fraction": 0.03, "loop": True}
-
-#: Which encoded columns are levelled before modelling (see :func:`level_series`): those whose linear
-#: trend spans more than 1.5 standard deviations over the clip -- the root height on the tilted CMU
-#: floor, slow head turns -- so the continuation holds their last level instead of snapping back.
-MOCAP_DETREND = 1.5
+#: The defaults live in :mod:`chaosynth.presets` (BENCHMARKS.md, "Motion capture", has the
+#: measurements): the kernel settings for CMU walks (:data:`~chaosynth.presets.MOCAP_MODEL`, degrees
+#: kept as they are), the extra kernel arguments (a short span and the ``loop`` rule, see
+#: :func:`fit_series`) and the levelling threshold (see :func:`level_series`).
+MOCAP_PARAMS: PredictParams = presets.MOCAP_PARAMS
+MOCAP_MODEL_OPTIONS = presets.MOCAP_MODEL_OPTIONS
+MOCAP_DETREND = presets.MOCAP_DETREND
 
 #: Settings for generic joint positions (same model).
 POSITIONS_PARAMS = MOCAP_PARAMS
@@ -75,7 +68,7 @@ POSITIONS_PARAMS = MOCAP_PARAMS
 PLANT_GAIN = 0.3
 
 #: Fewest input frames accepted (the embedding needs a few cycles' worth of rows).
-MIN_FRAMES = 32
+MIN_FRAMES = presets.MOCAP_MIN_FRAMES
 
 
 def _check_frames(n_input: int, n_total, start, what: str = "values") -> tuple[int, int]:
@@ -170,7 +163,7 @@ def clamp_to(skeleton: Skeleton, values, limits: np.ndarray) -> np.ndarray:
 
 
 def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, softness: float = 0.01,
-                  leak: float = 0.6, fps: float = 120.0, feet=None) -> tuple[np.ndarray, float]:
+                  leak: float = 0.6, fps: float = presets.MOCAP_FPS, feet=None) -> tuple[np.ndarray, float]:
     """Move the root so that clamping joint limits does not drag the supporting foot.
 
     Clamping a hip or an ankle to its ASF limits while that leg is on the
@@ -321,7 +314,7 @@ def build_model(params: PredictParams, model_options: dict | None = None):
     return params.build()
 
 
-def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = 120.0):
+def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS):
     """Fit the model on ``series`` and apply the ``loop`` option of ``model_options``.
 
     ``loop=True`` sets the kernel's no-stall window by :func:`loop_window` from
@@ -346,7 +339,7 @@ def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | 
 
 
 def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCAP_PARAMS, detrend=None,
-                     anchor: int | None = None, model_options: dict | None = None, fps: float = 120.0):
+                     anchor: int | None = None, model_options: dict | None = None, fps: float = presets.MOCAP_FPS):
     """Encode ``values [shape=(T, C)]`` (levelling drifts, see :func:`level_series`) and fit the model.
 
     Returns
@@ -394,7 +387,7 @@ def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future
 
 
 def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend: bool = True,
-                    fps: float = 120.0, spread: bool = False) -> tuple[np.ndarray, int]:
+                    fps: float = presets.MOCAP_FPS, spread: bool = False) -> tuple[np.ndarray, int]:
     """Iterate ``model`` from row ``start`` of ``series`` for ``steps`` rows; blend its loop seams.
 
     With ``spread`` the channels' spread over the continuation is first
@@ -507,7 +500,7 @@ def synthesize_motion(
     if not np.all(np.isfinite(values)):
         raise ParameterError("values: contains NaN or infinite values")
     n_total, start = _check_frames(len(values), n_total, start)
-    fps = positive_float(120.0 if fps is None else fps, "fps")
+    fps = positive_float(presets.MOCAP_FPS if fps is None else fps, "fps")
     if limits not in LIMITS:
         raise ParameterError(f"limits: expected one of {LIMITS}, got {limits!r}")
     stage = on_stage or (lambda _label: None)
@@ -626,7 +619,7 @@ def synthesize_positions(
     params: PredictParams = POSITIONS_PARAMS,
     start: int | None = None,
     model_options: dict | None = None,
-    fps: float = 120.0,
+    fps: float = presets.MOCAP_FPS,
     on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """Continue 3-D joint trajectories to ``n_total`` frames.

@@ -37,6 +37,7 @@ from chaosynth.mocap.pipeline import (
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
+from chaosynth.presets import MOCAP_FPS
 
 __all__ = ["HORIZONS", "angle_channel_mask", "pose_errors", "held_out_errors", "limit_violation",
            "max_joint_jump", "long_synthesis_report", "LIMITS"]  # fmt: skip
@@ -114,7 +115,7 @@ def held_out_errors(
     values,
     *,
     params: PredictParams,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     train_frames: int | None = None,
     horizons=HORIZONS,
     clamp: bool = False,
@@ -269,7 +270,7 @@ def long_synthesis_report(
     source,
     synth,
     *,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     start: int | None = None,
     window: int | None = None,
     detrend=None,

@@ -19,17 +19,13 @@ import numpy as np
 from chaosynth.embedding.estimate import EmbeddingEstimate
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
+from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH
 from chaosynth.texture.patches import PatchGrid, StreamingStitcher
 
 #: Patch tasks kept in flight per worker: enough to hide a slow patch, few
 #: enough that neither the tasks (each patch's pixels) nor the finished results
 #: waiting for their turn in patch order pile up in memory.
 IN_FLIGHT_PER_WORKER = 8
-
-#: Patch grid of the per-patch kernel forecast (``method="kernel"``): the
-#: paper's 25x25 neighbourhoods, overlapping by 10 (BENCHMARKS.md, "Texture settings").
-KERNEL_PATCH = 25
-KERNEL_OVERLAP = 10
 
 
 @dataclass(frozen=True)
@@ -260,7 +256,7 @@ def synthesize_texture(
     frames: np.ndarray,
     n_new: int,
     *,
-    params: PredictParams,
+    params: PredictParams | None = None,
     patch: int | None = None,
     overlap: int | None = None,
     start: int | None = None,
@@ -275,14 +271,16 @@ def synthesize_texture(
         The source clip (C = 1 grey or 3 colour).
     n_new : int
         Frames to synthesize after frame ``start``.
-    params : PredictParams
-        ``method="coherent"``: every patch shows a source moment chosen by
+    params : PredictParams, optional
+        Default :data:`chaosynth.presets.TEXTURE_PARAMS` (what ``chaosynth
+        texture`` uses).  ``method="coherent"``: every patch shows a source moment chosen by
         the chaotic model (:func:`chaosynth.texture.coherent.synthesize_coherent`,
         the command's default); ``method="kernel"`` forecasts every patch's
         pixels (the paper); a baseline method is fitted on whole frames.
     patch, overlap : int, optional
         Patch size and overlap (``overlap=0``: tiling).  Default: from the
-        content for ``coherent``; 25 and 10 for ``kernel``.
+        content for ``coherent``; :data:`~chaosynth.presets.KERNEL_PATCH` and
+        :data:`~chaosynth.presets.KERNEL_OVERLAP` (25 and 10) for ``kernel``.
     start : int, optional
         Frame the continuation follows (default the last one).
     executor : concurrent.futures.Executor, optional
@@ -311,6 +309,10 @@ def synthesize_texture(
     ``patch + stride`` rows of the new frames (:class:`StreamingStitcher`),
     and the tasks and results in flight.
     """
+    if params is None:
+        from chaosynth import presets
+
+        params = presets.TEXTURE_PARAMS
     if frames.ndim != 4 or frames.dtype != np.uint8:
         raise ParameterError(f"frames: expected uint8 (T, H, W, C), got {frames.dtype} {frames.shape}")
     t, hgt, wid, ch = frames.shape
