@@ -28,8 +28,8 @@ bench: install
 	$(BIN)/python benchmarks/run_all.py
 
 lint: install
-	$(BIN)/python -m pip install --quiet ruff
 	$(BIN)/ruff check chaosynth tests benchmarks
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(DEMO) .pytest_cache

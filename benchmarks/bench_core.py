@@ -19,7 +19,7 @@ sys.path.insert(0, str(ROOT / "benchmarks"))
 
 from chaosynth.embedding import estimate_embedding  # noqa: E402
 from chaosynth.embedding.fnn import false_nearest_neighbours  # noqa: E402
-from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_information  # noqa: E402
+from chaosynth.embedding.mutual_info import delayed_mutual_information  # noqa: E402
 from chaosynth.neighbours import knn  # noqa: E402
 from chaosynth.predict import make_predictor  # noqa: E402
 from signals import lorenz_x, paper_signals  # noqa: E402

@@ -27,7 +27,11 @@ SHARED = Path(os.environ.get("CHAOSYNTH_SHARED_DATA", ROOT.parent / "shared" / "
 from chaosynth.mocap.amc import read_amc  # noqa: E402
 from chaosynth.mocap.asf import read_asf  # noqa: E402
 from chaosynth.mocap.pipeline import (  # noqa: E402
-    MOCAP_DETREND, MOCAP_MODEL_OPTIONS, MOCAP_PARAMS, observed_limits, synthesize_motion,
+    MOCAP_DETREND,
+    MOCAP_MODEL_OPTIONS,
+    MOCAP_PARAMS,
+    observed_limits,
+    synthesize_motion,
 )
 from chaosynth.mocap.quality import LIMITS, held_out_errors, long_synthesis_report  # noqa: E402
 from chaosynth.params import PredictParams  # noqa: E402

@@ -49,9 +49,9 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ChaosynthError, ParameterError
+from chaosynth.jsonsafe import jsonable
 from chaosynth.params import PredictParams
 from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH, MOCAP_FPS, MOCAP_MIN_FRAMES, TEXTURE_MIN_FRAMES
 
@@ -823,7 +823,7 @@ def format_table(summary: dict) -> str:
     """The table as aligned plain text (group names over their columns)."""
     cols, rows = table(summary)
     widths = [max(len(hd), *(len(r[i]) for r in rows)) for i, (_, hd) in enumerate(cols)]
-    groups, line = [], ""
+    groups = []
     i = 0
     while i < len(cols):
         g = cols[i][0]

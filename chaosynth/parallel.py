@@ -58,7 +58,7 @@ class SerialExecutor(cf.Executor):
 
 _PR_SET_PDEATHSIG = 1
 PARENT_POLL_SECONDS = 0.5
-_POOLS: "weakref.WeakSet[cf.ProcessPoolExecutor]" = weakref.WeakSet()
+_POOLS: weakref.WeakSet[cf.ProcessPoolExecutor] = weakref.WeakSet()
 
 
 def _watch_parent(parent_pid: int) -> None:

@@ -33,9 +33,8 @@ from pathlib import Path
 
 import numpy as np
 
-from chaosynth.jsonsafe import jsonable
-
 from chaosynth.io.atomic import atomic_path
+from chaosynth.jsonsafe import jsonable
 from chaosynth.plots import _plt
 
 __all__ = ["write_report", "tile_clips"]

@@ -8,9 +8,9 @@ import math
 import numpy as np
 import pytest
 
-from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ParameterError
+from chaosynth.jsonsafe import jsonable
 
 
 def ar_texture(rng, t=60, h=24, w=32, c=None, phi=0.9, mean=128.0, sd=25.0):

@@ -5,10 +5,9 @@ from __future__ import annotations
 from pathlib import Path
 
 import click
-import numpy as np
 
-from chaosynth.cli.options import emit_json, info, json_option, quiet_option
 from chaosynth import presets
+from chaosynth.cli.options import emit_json, info, json_option, quiet_option
 from chaosynth.cli.series import resolve_select, select_option, selection_line, tune_kh_option
 from chaosynth.embedding import estimate_embedding
 from chaosynth.embedding.estimate import default_max_lag

@@ -13,7 +13,6 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
-from pathlib import Path
 
 import click
 import numpy as np
@@ -85,9 +84,8 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
     """Analyse the clip at ``path``; print JSON or a short text summary, and write ``plot``."""
     from chaosynth.embedding import estimate_embedding
     from chaosynth.embedding.estimate import default_max_lag
-    from chaosynth.io.video import read_video
-
     from chaosynth.io.paths import input_file
+    from chaosynth.io.video import read_video
 
     p = input_file(path, folder_ok=True)
     clip = read_video(p, gray=gray)

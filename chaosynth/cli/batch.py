@@ -15,13 +15,22 @@ from pathlib import Path
 
 import click
 
-from chaosynth.cli.options import (
-    MAX_FRAMES_FACTOR, FiniteFloat, texture_grid_options,
-    Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
-)
 from chaosynth import presets
-from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES
+from chaosynth.cli.options import (
+    MAX_FRAMES_FACTOR,
+    FiniteFloat,
+    Progress,
+    emit_json,
+    force_option,
+    info,
+    json_option,
+    model_options,
+    predict_params,
+    quiet_option,
+    texture_grid_options,
+)
 from chaosynth.errors import ChaosynthError, InputError
+from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES
 
 WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
 

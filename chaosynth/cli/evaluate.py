@@ -10,7 +10,15 @@ import click
 
 from chaosynth import presets
 from chaosynth.cli.options import (
-    FPS, FiniteFloat, Progress, emit_json, force_option, info, jobs_option, json_option, quiet_option,
+    FPS,
+    FiniteFloat,
+    Progress,
+    emit_json,
+    force_option,
+    info,
+    jobs_option,
+    json_option,
+    quiet_option,
 )
 from chaosynth.errors import InputError, ParameterError
 
@@ -235,10 +243,9 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
 
 def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages, keep, quiet):
     from chaosynth import evaluate as E
+    from chaosynth.io.paths import input_file
     from chaosynth.mocap.amc import read_amc
     from chaosynth.mocap.asf import read_asf
-
-    from chaosynth.io.paths import input_file
 
     input_file(inp)
     if asf is not None:

@@ -39,7 +39,7 @@ class _Group(click.Group):
             if exc.name == f"chaosynth.cli.{name}":
                 return None
             raise
-        return getattr(mod, "command")
+        return mod.command
 
     def invoke(self, ctx):
         from chaosynth.cli.signals import signals_as_interrupts

@@ -8,10 +8,18 @@ from pathlib import Path
 
 import click
 
-from chaosynth.cli.options import (
-    FPS, FiniteFloat, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
-)
 from chaosynth import presets
+from chaosynth.cli.options import (
+    FPS,
+    FiniteFloat,
+    emit_json,
+    force_option,
+    info,
+    json_option,
+    model_options,
+    predict_params,
+    quiet_option,
+)
 from chaosynth.errors import InputError
 
 # The defaults live in chaosynth.presets (the pipeline's MOCAP_PARAMS is built from the same
@@ -269,7 +277,6 @@ def _remote(scheduler, fn, /, *args, **kwargs):
 def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out, params, quiet, force,
          as_json, t0, scheduler=None):
     from chaosynth.io.atomic import check_output
-
     from chaosynth.io.paths import input_file
 
     input_file(inp)

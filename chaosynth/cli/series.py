@@ -9,9 +9,19 @@ import click
 import numpy as np
 
 from chaosynth import presets
-from chaosynth.cli.options import emit_json, force_option, info, json_option, model_options, predict_params, quiet_option
+from chaosynth.cli.options import (
+    emit_json,
+    force_option,
+    info,
+    json_option,
+    model_options,
+    predict_params,
+    quiet_option,
+)
 from chaosynth.embedding.skill import SELECT_METHODS, SERIES_SELECT, SERIES_TUNE_KH
 from chaosynth.errors import InputError
+from chaosynth.io.atomic import check_output
+from chaosynth.io.series import read_series, write_series
 
 #: The series command's own model defaults (also used by ``analyze`` for its skill selection);
 #: they live in :data:`chaosynth.presets.SERIES_MODEL`.
@@ -39,8 +49,6 @@ def _given(name: str) -> bool:
     ctx = click.get_current_context(silent=True)
     # given on the command line, by the environment or by a --config file
     return ctx is not None and ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
-from chaosynth.io.atomic import check_output
-from chaosynth.io.series import read_series, write_series
 
 
 def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH):

@@ -7,11 +7,19 @@ from pathlib import Path
 
 import click
 
-from chaosynth.cli.options import (
-    FPS, texture_grid_options,
-    Progress, emit_json, force_option, info, json_option, model_options, predict_params, quiet_option,
-)
 from chaosynth import presets
+from chaosynth.cli.options import (
+    FPS,
+    Progress,
+    emit_json,
+    force_option,
+    info,
+    json_option,
+    model_options,
+    predict_params,
+    quiet_option,
+    texture_grid_options,
+)
 from chaosynth.errors import InputError
 
 # The defaults live in chaosynth.presets; these names stay importable.

@@ -771,7 +771,7 @@ class VideoWriter:
         self._backend = None
 
     # context management -------------------------------------------------------
-    def __enter__(self) -> "VideoWriter":
+    def __enter__(self) -> VideoWriter:
         self.open()
         return self
 

@@ -14,7 +14,6 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 
-
 _CHUNK_ELEMS = 4_000_000  # float64 elements per chunk (32 MB)
 
 

@@ -103,7 +103,7 @@ class Motion:
     def channel_names(self) -> list[str]:
         return self.skeleton.channel_names()
 
-    def with_values(self, values, *, keep: int = 0) -> "Motion":
+    def with_values(self, values, *, keep: int = 0) -> Motion:
         """Same skeleton, header, bone order and fps; new values, frames numbered on from the first one's.
 
         The verbatim text of the first ``keep`` frames is carried, for the

@@ -69,7 +69,7 @@ class BVH:
     end_sites: list
     motion: np.ndarray
     frame_time: float
-    text: "BVHText | None" = None
+    text: BVHText | None = None
 
     @property
     def fps(self) -> float:
@@ -212,7 +212,7 @@ class BVHText:
     rows: list
     row_lines: list
     newline: str
-    number: "NumberFormat"
+    number: NumberFormat
 
 
 @dataclass(frozen=True)

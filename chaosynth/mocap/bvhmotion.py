@@ -166,7 +166,7 @@ def bvh_skeleton(bvh: BVH, *, unit: str | None = None) -> BVHModel:
             col_of[f"{seg}.{d}"] = c
         for d, c in rot_dof:
             col_of[f"{jname}.{d}"] = c
-    for k, (p, off) in enumerate(bvh.end_sites):
+    for p, off in bvh.end_sites:
         end = unique(f"{bvh.names[p]}.end")
         bones.append(_bone(end, len(bones) + 1, off))
         hierarchy[end] = node[p]

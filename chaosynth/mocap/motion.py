@@ -120,7 +120,7 @@ class MotionEncoding:
     constant_tol: float
 
     @classmethod
-    def fit(cls, skeleton: Skeleton, values, *, constant_tol: float = 1e-6) -> "MotionEncoding":
+    def fit(cls, skeleton: Skeleton, values, *, constant_tol: float = 1e-6) -> MotionEncoding:
         """Decide which columns are carried, from a motion's values.
 
         Parameters

@@ -401,9 +401,7 @@ def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend:
     n_blended : int
         Steps blended by :func:`~chaosynth.mocap.cleanup.blend_seams` (0 with ``blend=False``).
     """
-    from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams
-
-    from chaosynth.mocap.cleanup import match_spread
+    from chaosynth.mocap.cleanup import SEAM_SECONDS, blend_seams, match_spread
 
     future = model.forecast(steps, start=start)
     full = np.vstack([series[: start + 1], future])

@@ -32,7 +32,11 @@ from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
 from chaosynth.mocap.pipeline import (
-    MOCAP_DETREND, decode_continuation, fit_motion_model, forecast_series, level_series,
+    MOCAP_DETREND,
+    decode_continuation,
+    fit_motion_model,
+    forecast_series,
+    level_series,
 )
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names

@@ -31,7 +31,7 @@ class Predictor(Protocol):
 
     name: str
 
-    def fit(self, x: np.ndarray) -> "Predictor":  # pragma: no cover - protocol
+    def fit(self, x: np.ndarray) -> Predictor:  # pragma: no cover - protocol
         ...
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:  # pragma: no cover

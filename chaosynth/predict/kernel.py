@@ -255,7 +255,7 @@ class KernelPredictor:
         return {k: getattr(self, k) for k in names}
 
     # ------------------------------------------------------------------ fit
-    def fit(self, x) -> "KernelPredictor":
+    def fit(self, x) -> KernelPredictor:
         """Estimate the embedding of ``x [shape=(T, C)]`` and store its attractor."""
         x = as_series(x, "x", min_length=8)
         t, c = x.shape

@@ -132,7 +132,7 @@ class LDSPredictor:
         self.Q: np.ndarray | None = None
         self.B: np.ndarray | None = None
 
-    def fit(self, x) -> "LDSPredictor":
+    def fit(self, x) -> LDSPredictor:
         """Identify (mean, C_obs, A, Q, B) from ``x [shape=(T, C)]``, T >= 2."""
         x = as_series(x, "x", min_length=2)
         basis = pca_basis(x, self.n_components)

@@ -196,7 +196,7 @@ class PCAARPredictor:
         self.coefficients: np.ndarray | None = None
         self.noise_std: np.ndarray | None = None
 
-    def fit(self, x) -> "PCAARPredictor":
+    def fit(self, x) -> PCAARPredictor:
         """Fit the PCA and the per-component AR models on ``x [shape=(T, C)]``."""
         x = as_series(x, "x", min_length=2)
         if x.shape[0] < 2 * self.order + 1:
@@ -222,7 +222,8 @@ class PCAARPredictor:
         basis = self.basis
         steps = check_steps(steps)
         start = check_start(start, basis.states.shape[0])
-        n, p = self.coefficients.shape
+        coef = np.asarray(self.coefficients)
+        n, p = coef.shape
         # hist[k] = scores at frame start - k
         hist = np.zeros((p, n))
         for k in range(p):
@@ -231,7 +232,7 @@ class PCAARPredictor:
         rng = np.random.default_rng(self.seed)
         out = np.empty((steps, n))
         for t in range(steps):
-            new = np.einsum("ik,ki->i", self.coefficients, hist)
+            new = np.einsum("ik,ki->i", coef, hist)
             if self.noise:
                 new = new + self.noise_std * rng.standard_normal(n)
             out[t] = new

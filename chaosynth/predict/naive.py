@@ -34,7 +34,7 @@ class LoopPredictor:
     def __init__(self):
         self.frames: np.ndarray | None = None
 
-    def fit(self, x) -> "LoopPredictor":
+    def fit(self, x) -> LoopPredictor:
         """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
         self.frames = as_series(x, "x", min_length=1).copy()
         return self
@@ -67,7 +67,7 @@ class LastFramePredictor:
     def __init__(self):
         self.frames: np.ndarray | None = None
 
-    def fit(self, x) -> "LastFramePredictor":
+    def fit(self, x) -> LastFramePredictor:
         """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
         self.frames = as_series(x, "x", min_length=1).copy()
         return self

@@ -167,11 +167,14 @@ class VideoTexturePredictor:
         self.alpha = alpha
         self.power = positive_float(power, "power")
         self.frames: np.ndarray | None = None
-        self.distances = self.filtered_distances = self.transition_costs = self.future_costs = None
+        self.distances: np.ndarray | None = None
+        self.filtered_distances: np.ndarray | None = None
+        self.transition_costs: np.ndarray | None = None
+        self.future_costs: np.ndarray | None = None
         self.transition_matrix: np.ndarray | None = None
         self.sigma: float | None = None
 
-    def fit(self, x) -> "VideoTexturePredictor":
+    def fit(self, x) -> VideoTexturePredictor:
         """Build the transition matrix of ``x [shape=(T, C)]``, T >= 2."""
         x = as_series(x, "x", min_length=2)
         t = x.shape[0]

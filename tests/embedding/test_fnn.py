@@ -1,8 +1,8 @@
 import numpy as np
 import pytest
 
-from chaosynth.embedding.fnn import cao_curves, choose_dim_cao, choose_dim_fnn, false_nearest_neighbours
 from chaosynth.embedding import estimate_embedding
+from chaosynth.embedding.fnn import cao_curves, choose_dim_cao, choose_dim_fnn, false_nearest_neighbours
 from signals import henon_x, lorenz_x
 
 

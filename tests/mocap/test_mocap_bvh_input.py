@@ -360,8 +360,7 @@ def test_bad_line_numbers_point_at_the_line(tmp_path):
 
 def test_mutated_bvh_reads_or_raises_the_project_error(tmp_path):
     """Random byte flips, cuts and token swaps of a valid BVH: either read, or an InputError -- nothing else."""
-    from hypothesis import HealthCheck, given, settings
-    from hypothesis import strategies as st
+    from hypothesis import HealthCheck, given, settings, strategies as st
 
     good = _write_hand(tmp_path / "good.bvh", _hand_motion(n=6)).read_bytes()
 

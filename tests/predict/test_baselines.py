@@ -6,8 +6,7 @@ import tracemalloc
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
+from hypothesis import given, settings, strategies as st
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict import Predictor, available_methods, make_predictor
