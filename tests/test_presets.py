@@ -106,3 +106,23 @@ def test_synthesize_texture_defaults_are_the_texture_command(tmp_path):
     lib_new, stats = synthesize_texture(read_video(src).frames, 10)
     assert stats["method"] == presets.TEXTURE_METHOD
     assert np.array_equal(cli_new, lib_new)
+
+
+def _readme_table() -> str:
+    """README's "Model options" table, rendered from the presets."""
+    names = ("texture", "mocap", "series")
+    d = {n: presets.command_defaults(n) for n in names}
+    fmt = {
+        "local_linear": lambda v: "on" if v else "off",
+        "consistent": lambda v: "consistent" if v else "free rows",
+    }
+    rows = ["| option | texture | mocap | series |", "|---|---|---|---|"]
+    for key in ("method", "neighbours", "bandwidth", "kernel", "pull", "local_linear", "consistent"):
+        cells = [fmt.get(key, str)(d[n][key]) for n in names]
+        rows.append(f"| `--{key.replace('_', '-')}` | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def test_readme_lists_the_presets():
+    readme = (Path(__file__).resolve().parents[1] / "README.md").read_text(encoding="utf-8")
+    assert _readme_table() in readme, _readme_table()

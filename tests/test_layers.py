@@ -1,0 +1,55 @@
+"""The layering of ARCHITECTURE.md, checked on the imports of every module (function-level ones too)."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pytest
+
+PKG = Path(__file__).resolve().parents[1] / "chaosynth"
+
+#: Modules that compute on arrays: no click, no command line, no file formats.
+PURE = (
+    ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "presets.py", "params.py"]
+    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "rotations", "pipeline")]
+)
+#: The numerical core imports nothing of chaosynth above it.
+CORE = ["embedding", "predict", "neighbours.py"]
+CORE_MAY_IMPORT = ("chaosynth.embedding", "chaosynth.predict", "chaosynth.neighbours", "chaosynth.errors",
+                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params")
+
+
+def _files(entries):
+    for e in entries:
+        p = PKG / e
+        yield from sorted(p.rglob("*.py")) if p.is_dir() else [p]
+
+
+def _imports(path: Path) -> set[str]:
+    out = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Import):
+            out.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.add(node.module)
+            if node.module == "chaosynth":
+                out.update(f"chaosynth.{a.name}" for a in node.names)
+    return out
+
+
+def _under(name: str, prefixes) -> bool:
+    return any(name == p or name.startswith(p + ".") for p in prefixes)
+
+
+@pytest.mark.parametrize("path", list(_files(PURE)), ids=lambda p: str(p.relative_to(PKG)))
+def test_pure_modules_have_no_click_and_no_io(path):
+    bad = {m for m in _imports(path) if _under(m, ("click", "chaosynth.cli", "chaosynth.io"))}
+    assert not bad, f"{path.relative_to(PKG)} imports {sorted(bad)}"
+
+
+@pytest.mark.parametrize("path", list(_files(CORE)), ids=lambda p: str(p.relative_to(PKG)))
+def test_core_imports_only_the_core_and_the_ground_floor(path):
+    ours = {m for m in _imports(path) if _under(m, ("chaosynth",)) and m != "chaosynth"}
+    bad = {m for m in ours if not _under(m, CORE_MAY_IMPORT)}
+    assert not bad, f"{path.relative_to(PKG)} imports {sorted(bad)}"
