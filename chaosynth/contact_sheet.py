@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from chaosynth.errors import ParameterError
+from chaosynth.pixels import to_uint8
 
 __all__ = ["CONTACT_MULTIPLES", "contact_sheet", "contact_frames", "write_contact_sheet"]
 
@@ -33,7 +34,7 @@ def _video(x, name: str) -> np.ndarray:
     if arr.ndim != 4 or arr.shape[0] < 1 or arr.shape[-1] not in (1, 3, 4):
         raise ParameterError(f"{name}: expected frames of shape (T, H, W[, C]) with C in 1, 3, 4, got {arr.shape}")
     if arr.dtype != np.uint8:
-        arr = np.clip(np.rint(np.asarray(arr, dtype=np.float64)), 0, 255).astype(np.uint8)
+        arr = to_uint8(np.asarray(arr, dtype=np.float64))
     return arr[..., :3]
 
 

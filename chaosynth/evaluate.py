@@ -53,6 +53,7 @@ from chaosynth import metrics as M
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.jsonsafe import jsonable
 from chaosynth.params import PredictParams
+from chaosynth.pixels import to_uint8
 from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH, MOCAP_FPS, MOCAP_MIN_FRAMES, TEXTURE_MIN_FRAMES
 
 __all__ = [
@@ -331,7 +332,7 @@ def prepare_frames(frames: np.ndarray, *, crop=None, downscale: int = 1, max_fra
         if hh < f or ww < f:
             raise ParameterError(f"downscale {f}: larger than the {h2}x{w2} frame")
         x = frames[:, :hh, :ww].astype(np.float32).reshape(t2, hh // f, f, ww // f, f, c2).mean(axis=(2, 4))
-        frames = np.clip(np.rint(x), 0, 255).astype(np.uint8)
+        frames = to_uint8(x)
         notes.append(f"downscaled {f}x by {f}x{f} block means to {hh // f}x{ww // f}")
     return np.ascontiguousarray(frames), notes
 

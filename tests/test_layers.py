@@ -11,7 +11,8 @@ PKG = Path(__file__).resolve().parents[1] / "chaosynth"
 
 #: Modules that compute on arrays: no click, no command line, no file formats.
 PURE = (
-    ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "presets.py", "params.py"]
+    ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "presets.py", "params.py",
+     "periodicity.py", "pixels.py"]
     + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "rotations", "pipeline")]
 )
 #: The numerical core imports nothing of chaosynth above it.

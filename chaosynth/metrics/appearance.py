@@ -24,6 +24,7 @@ from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
 from chaosynth.metrics._common import _chunk, _diffable, _ratio, _same_frame_shape, _video
 from chaosynth.metrics.copies import _coarse, _sq_distances
+from chaosynth.pixels import to_uint8
 from chaosynth.validation import positive_int
 
 __all__ = ["appearance_report", "grain", "off_palette", "seam_score", "structure_ratio"]
@@ -279,7 +280,7 @@ def _colour_counts(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     for i in range(0, v.shape[0], step):
         x = v[i : i + step, ..., :3]
         if x.dtype != np.uint8:
-            x = np.clip(np.rint(x), 0, 255).astype(np.uint8)
+            x = to_uint8(x)
         packed = (x[..., 0].astype(np.uint32) << 16) | (x[..., 1].astype(np.uint32) << 8) | x[..., 2]
         u, c = np.unique(packed, return_counts=True)
         uniq.append(u)

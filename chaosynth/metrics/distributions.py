@@ -8,6 +8,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _CHUNK_ELEMS, _array, _chunk, _video
+from chaosynth.pixels import to_uint8
 from chaosynth.validation import positive_int
 
 __all__ = ["histogram_distance", "self_reference", "spectrum_distance"]
@@ -95,7 +96,7 @@ def _histograms(v: np.ndarray) -> np.ndarray:
     for i in range(0, v.shape[0], step):
         chunk = v[i : i + step]
         if chunk.dtype != np.uint8:
-            chunk = np.clip(np.rint(chunk), 0, 255).astype(np.uint8)
+            chunk = to_uint8(chunk)
         flat = np.ascontiguousarray(chunk).reshape(-1, 1, c)  # one tall image per chunk
         for ch in range(c):
             hist[ch] += cv2.calcHist([flat], [ch], None, [256], [0, 256]).ravel()

@@ -8,6 +8,7 @@ import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
 from chaosynth.errors import ParameterError
+from chaosynth.periodicity import autocorrelation_period
 from chaosynth.validation import positive_float
 
 #: Joints forming each foot (ankle, ball, toe tip) of a CMU skeleton: left, right (:func:`find_feet` finds them).
@@ -113,7 +114,7 @@ def foot_heights(positions, joint_names: Sequence[str], feet=FEET) -> np.ndarray
 
 
 def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0) -> float:
-    """Dominant period of a signal from the highest autocorrelation peak.
+    """Dominant period of a signal from the highest autocorrelation peak (:mod:`chaosynth.periodicity`).
 
     Pass one foot's height (:func:`foot_heights` column) to get the stride
     period; both feet together give the step period (half of it).
@@ -132,36 +133,8 @@ def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_perio
         Period in seconds (parabolic interpolation between lags), or ``nan``
         when the autocorrelation has no positive peak in the range.
     """
-    fps = positive_float(fps, "fps")
-    x = np.asarray(height_signal, dtype=np.float64)
-    if x.ndim == 1:
-        x = x[:, None]
-    if x.ndim != 2 or len(x) < 4 or not np.all(np.isfinite(x)):
-        raise ParameterError(f"height_signal: expected a finite (T,) or (T, k) array with T >= 4, got shape {x.shape}")
-    if not 0 < min_period < max_period:
-        raise ParameterError(f"min_period, max_period: need 0 < min < max, got {min_period}, {max_period}")
-    x = x - x.mean(axis=0)
-    n = len(x)
-    spec = np.fft.rfft(x, n=2 * n, axis=0)
-    ac = np.fft.irfft(np.abs(spec) ** 2, axis=0)[:n]
-    energy = ac[0]
-    ok = energy > 0
-    if not np.any(ok):
-        return float("nan")
-    r = (ac[:, ok] / energy[ok]).mean(axis=1)
-    lo = max(1, int(np.floor(min_period * fps)))
-    hi = min(n - 2, int(np.ceil(max_period * fps)))
-    if hi <= lo:
-        return float("nan")
-    k = np.arange(lo, hi + 1)
-    peaks = k[(r[k] > r[k - 1]) & (r[k] >= r[k + 1]) & (r[k] > 0)]
-    if len(peaks) == 0:
-        return float("nan")
-    best = peaks[np.argmax(r[peaks])]
-    a, b, c = r[best - 1], r[best], r[best + 1]
-    denom = a - 2 * b + c
-    shift = 0.5 * (a - c) / denom if denom != 0 else 0.0
-    return float((best + shift) / fps)
+    return autocorrelation_period(height_signal, fps, min_period=min_period, max_period=max_period,
+                                  name="height_signal")
 
 
 def forward_speed(positions, fps: float, *, joint: int = 0) -> float:

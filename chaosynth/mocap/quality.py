@@ -41,6 +41,7 @@ from chaosynth.mocap.pipeline import (
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
+from chaosynth.periodicity import autocorrelation_period
 from chaosynth.presets import MOCAP_FPS
 
 __all__ = ["HORIZONS", "angle_channel_mask", "pose_errors", "held_out_errors", "limit_violation",
@@ -223,41 +224,17 @@ def stride_period(height_signal, fps: float, *, min_period: float = 0.3, max_per
     :func:`chaosynth.mocap.gait.gait_period` returns the highest peak; on a
     synthesis that repeats a two-stride loop exactly, the two-stride lag can
     edge out the stride lag.  Here the shortest-lag peak reaching ``relative``
-    times the highest is taken (same normalised autocorrelation, averaged over
-    columns, parabolic interpolation), so a whole multiple of the stride is
-    not reported as the period.
+    times the highest is taken (the same search,
+    :func:`chaosynth.periodicity.autocorrelation_period`), so a whole multiple
+    of the stride is not reported as the period.
 
     Returns
     -------
     float
         Seconds, or ``nan`` without a positive peak.
     """
-    x = np.asarray(height_signal, dtype=np.float64)
-    if x.ndim == 1:
-        x = x[:, None]
-    if x.ndim != 2 or len(x) < 4 or not np.all(np.isfinite(x)):
-        raise ParameterError(f"height_signal: expected a finite (T,) or (T, k) array with T >= 4, got shape {x.shape}")
-    x = x - x.mean(axis=0)
-    n = len(x)
-    spec = np.fft.rfft(x, n=2 * n, axis=0)
-    ac = np.fft.irfft(np.abs(spec) ** 2, axis=0)[:n]
-    ok = ac[0] > 0
-    if not np.any(ok):
-        return float("nan")
-    r = (ac[:, ok] / ac[0, ok]).mean(axis=1)
-    lo = max(1, int(np.floor(min_period * fps)))
-    hi = min(n - 2, int(np.ceil(max_period * fps)))
-    if hi <= lo:
-        return float("nan")
-    k = np.arange(lo, hi + 1)
-    peaks = k[(r[k] > r[k - 1]) & (r[k] >= r[k + 1]) & (r[k] > 0)]
-    if len(peaks) == 0:
-        return float("nan")
-    best = peaks[np.flatnonzero(r[peaks] >= relative * r[peaks].max())[0]]
-    a, b, c = r[best - 1], r[best], r[best + 1]
-    denom = a - 2 * b + c
-    shift = 0.5 * (a - c) / denom if denom != 0 else 0.0
-    return float((best + shift) / fps)
+    return autocorrelation_period(height_signal, fps, min_period=min_period, max_period=max_period,
+                                  relative=relative, name="height_signal")
 
 
 def _windows(n: int, width: int) -> list[slice]:

@@ -19,6 +19,7 @@ import numpy as np
 from chaosynth.embedding.estimate import EmbeddingEstimate
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.params import PredictParams
+from chaosynth.pixels import to_uint8  # re-exported: the round-and-clip rule
 from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH
 from chaosynth.texture.patches import PatchGrid, StreamingStitcher
 
@@ -245,11 +246,6 @@ def _hist_summary(hist: list[int]) -> dict:
     cum = np.cumsum(cnt) / cnt.sum()
     return {"min": int(nz.min()), "median": int(vals[np.searchsorted(cum, 0.5)]), "max": int(nz.max()),
             "mean": float((vals * cnt).sum() / cnt.sum())}
-
-
-def to_uint8(frames: np.ndarray) -> np.ndarray:
-    """Round and clip float frames to uint8."""
-    return np.clip(np.rint(frames), 0, 255).astype(np.uint8)
 
 
 def synthesize_texture(
