@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.texture.moments import auto_patch, clip_lag_dim, patch_distance_tables, step_ratio
+from chaosynth.texture.moments import auto_patch, clip_lag_dim, blend_off_palette, patch_distance_tables
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
@@ -73,8 +73,14 @@ class CoherentParams:
         Weights of the transition, overlap-mismatch, leaving-the-track and
         over-shared-moment costs (each term is divided by its typical size).
     share_cap : float
-        Fraction of the patches that may show (nearly) the same moment before
-        ``w_share`` applies.
+        Fraction of the frame's area that may show (nearly, within a frame)
+        the same moment before ``w_share`` applies.
+    share_limit, w_limit : float
+        Beyond ``share_limit`` the steeper ``w_limit`` applies: without it a
+        fast, noisy clip (waterfall3) becomes a replay, 92% of its frames
+        near-copies of source frames (0% with it), while a stiffer
+        ``w_share`` everywhere breaks the HD flame into patchwork (grain of
+        the 4th frame 1.41).
     margin : int
         A new track starts at least this many frames before the clip's end.
     lag, dim : int or None
@@ -86,6 +92,9 @@ class CoherentParams:
         Sigma of the brightness correction, as a fraction of the overlap.
     jitter : bool
         Shift the grid every frame.
+    exact_cuts : bool
+        Minimum-error cuts by dynamic programming, or the faster smoothed
+        per-row minimum (:func:`chaosynth.texture.seams.smooth_cut`).
     temperature : float
         Each patch draws its moment from ``exp(-cost / temperature)`` (by
         the Gumbel-max rule, seeded by ``seed``, the frame and the patch), not
@@ -99,13 +108,12 @@ class CoherentParams:
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
         that reaches the clip's end is cut (no frozen frame is blended in).
-        ``None``: 2 for grey clips and for slow colour clips (a typical
-        frame-to-frame change under half the change between two random
-        frames: ocean 0.27), 0 for fast colour clips (flames 0.8-0.9, fire5
-        0.67) — blending two moments of a flame makes colours the flame never
-        shows (off-palette share on the HD flame crop 0.03% -> 2.1%), while
-        elsewhere the fade removes the frame jumps of switching patches
-        (flag crop: 23 frames above the source's 99th percentile -> 0).
+        ``None``: 2, unless blending two of the clip's moments leaves its
+        palette (:func:`chaosynth.texture.moments.blend_off_palette` above
+        0.1%: flames) — there a fade makes colours the flame never shows
+        (off-palette share on the HD flame crop 0.03% -> 2.1%), while
+        elsewhere it removes the frame jumps of switching patches (flag crop:
+        23 frames above the source's 99th percentile -> 0).
     """
 
     patch: int | None = None
@@ -117,12 +125,15 @@ class CoherentParams:
     w_switch: float = 0.3
     w_share: float = 10.0
     share_cap: float = 0.35
+    share_limit: float = 0.55
+    w_limit: float = 40.0
     margin: int = 4
     lag: int | None = None
     dim: int | None = None
     soften: float = 0.15
     lowpass: float = 0.5
     jitter: bool = True
+    exact_cuts: bool = False
     fade: int | None = None
     temperature: float = 0.1
     seed: int = 0
@@ -144,12 +155,14 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "soften", "lowpass", "temperature"):
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
+        if not self.share_cap <= self.share_limit < 1:
+            raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
         if self.fade is not None and (not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool)
                                       or self.fade < 0):
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
@@ -178,6 +191,7 @@ def synthesize_coherent(
     params: CoherentParams | None = None,
     start: int | None = None,
     on_progress: Callable[[int, int], None] | None = None,
+    on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict]:
     """Continue a dynamic texture by ``n_new`` frames, each patch showing a source moment.
 
@@ -192,6 +206,9 @@ def synthesize_coherent(
         Frame the continuation follows (default the last).
     on_progress : callable, optional
         ``on_progress(done, total)`` after every synthesized frame.
+    on_stage : callable, optional
+        ``on_stage(description)`` when a phase starts (the preparation, then
+        the frames).
 
     Returns
     -------
@@ -224,6 +241,8 @@ def synthesize_coherent(
         raise ParameterError(f"start: frame {start} is outside the clip of {T} frames")
     p = params or CoherentParams()
     t0 = time.perf_counter()
+    if on_stage:
+        on_stage("measuring the clip: patch size, distances between moments, lag and dimension")
     if p.patch is None:
         size, ov = auto_patch(frames)
         p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
@@ -232,7 +251,7 @@ def synthesize_coherent(
     if p.factor is None:
         p = replace(p, factor=max(4, int(p.patch) // 8))
     if p.fade is None:
-        p = replace(p, fade=2 if C == 1 or step_ratio(frames) < 0.5 else 0)
+        p = replace(p, fade=2 if blend_off_palette(frames) <= 0.001 else 0)
     patch, overlap = int(p.patch), int(p.overlap)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
@@ -259,6 +278,8 @@ def synthesize_coherent(
     n_sel = hi - lo + 1
     t_prep = time.perf_counter() - t0
 
+    if on_stage:
+        on_stage(f"rendering {n_new} frames from {n_p} patches of {patch} px (lag {lag}, dimension {dim})")
     src = frames  # uint8; patches are converted as they are used (an HD clip in float32 would be GBs)
     steps = np.array([float(np.mean(np.diagonal(D[i], 1))) * dim for i in range(n_p)])
     steps = np.maximum(steps, 1e-6 + 1e-3 * max(float(steps.max()), 1e-6))
@@ -342,6 +363,7 @@ def synthesize_coherent(
                 near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
                 share = (near + areas[i]) / (H * W)
                 cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
+                cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
             if p.temperature > 0:
                 cost -= p.temperature * rng.gumbel(size=cost.size)
             c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment
@@ -359,7 +381,7 @@ def synthesize_coherent(
                 a = fade_left[i] / (p.fade + 1.0)
                 piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
                 fade_left[i] -= 1
-            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma)[..., None]
+            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts)[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
             key = (y1 - y0, x1 - x0)

@@ -14,9 +14,11 @@ it needs from the source is computed here once:
   set how much of a patch's history a transition must match;
 * :func:`correlation_length` / :func:`auto_patch` — the patch size from the
   content: a patch should hold a few spatial correlation lengths of the
-  motion, so that one moment's patch is a recognisable piece of the texture
-  (measured: 58x31 px on the HD flame crop, 5-7 px on fire5, 6x20 px on the
-  flag crop).
+  motion and at least a fifth of the frame, so that one moment's patch is a
+  recognisable piece of the texture (correlation lengths measured: 54x29 px
+  on the HD flame crop, 7x5 px on fire5, 6x23 px on the flag crop);
+* :func:`blend_off_palette` — whether two moments may be cross-faded without
+  leaving the clip's palette.
 """
 
 from __future__ import annotations
@@ -25,7 +27,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 
-__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "step_ratio"]
+__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "blend_off_palette"]
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
@@ -47,11 +49,16 @@ def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
         raise ParameterError(f"factor: must be >= 1, got {factor}")
     t, h, w, c = frames.shape
     hc, wc = -(-h // factor), -(-w // factor)
-    pad = np.empty((t, hc * factor, wc * factor, c), np.float32)
-    pad[:, :h, :w] = frames
-    pad[:, h:, :w] = pad[:, h - 1 : h, :w]
-    pad[:, :, w:] = pad[:, :, w - 1 : w]
-    return pad.reshape(t, hc, factor, wc, factor, c).mean(axis=(2, 4))
+    out = np.empty((t, hc, wc, c), np.float32)
+    step = max(1, 8_000_000 // max(1, hc * factor * wc * factor * c))  # ~32 MB of float32 at a time
+    for a in range(0, t, step):
+        b = min(t, a + step)
+        pad = np.empty((b - a, hc * factor, wc * factor, c), np.float32)
+        pad[:, :h, :w] = frames[a:b]
+        pad[:, h:, :w] = pad[:, h - 1 : h, :w]
+        pad[:, :, w:] = pad[:, :, w - 1 : w]
+        out[a:b] = pad.reshape(b - a, hc, factor, wc, factor, c).mean(axis=(2, 4))
+    return out
 
 
 def _sq_distances(z: np.ndarray) -> np.ndarray:
@@ -124,9 +131,14 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     fluctuation (each pixel less its mean over time, each frame less its
     mean, in luma) falls below ``threshold``; half the frame size when it
     never does.  Autocorrelations of every shift at once by FFT, on at most
-    50 frames.
+    24 frames, halved in size until a frame holds at most 256 x 256 pixels
+    (lengths are given in the input's pixels).
     """
-    v = frames[:: max(1, frames.shape[0] // 50)].astype(np.float32)
+    v = frames[:: max(1, -(-frames.shape[0] // 24))]
+    scale = 1
+    while v.shape[1] * v.shape[2] > 256 * 256 * (scale * scale):
+        scale *= 2
+    v = block_mean(v, scale) if scale > 1 else v.astype(np.float32)
     v = v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
     v = v - v.mean(axis=0)
     v = v - v.mean(axis=(1, 2), keepdims=True)  # flicker of the whole frame is no spatial scale
@@ -141,35 +153,44 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
             below = np.nonzero(ac[1 : n // 2] / ac[0] < threshold)[0]
             if below.size:
                 length = int(below[0]) + 1
-        out.append(length)
+        out.append(length * scale)
     return out[0], out[1]
 
 
 def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     """Patch size and overlap from the content.
 
-    ``patch = 1.5 x`` the geometric mean of the two correlation lengths,
-    within :data:`PATCH_RANGE` and the frame; ``overlap = 3/8`` of it.
+    ``patch = max(1.5 x`` the geometric mean of the two correlation lengths,
+    a fifth of the frame's shorter side``)``, within :data:`PATCH_RANGE`;
+    ``overlap = 3/8`` of it.  The correlation length alone sees only the
+    ripples of a whole object: on the full DynTex flag (352x288) it gives
+    24 px, and patches that small shred the flag's flying end into moments
+    that do not fit together; 58 px keep it whole (seam score 3.9 -> 2.3).
     """
     ly, lx = correlation_length(frames)
-    size = int(round(1.5 * np.sqrt(ly * lx)))
+    h, w = frames.shape[1], frames.shape[2]
+    size = int(round(max(1.5 * np.sqrt(ly * lx), min(h, w) / 5.0)))
     size = int(np.clip(size, *PATCH_RANGE))
-    size = max(2, min(size, max(frames.shape[1], frames.shape[2])))
+    size = max(2, min(size, max(h, w)))
     return size, max(1, int(round(0.375 * size)))
 
 
-def step_ratio(frames: np.ndarray) -> float:
-    """How fast the clip changes: RMS change between consecutive frames over that between two random frames.
+def blend_off_palette(frames: np.ndarray, *, pairs: int = 12) -> float:
+    """Share of pixels off the clip's palette when two of its moments are averaged.
 
-    The median over frame pairs of the RMS difference of consecutive frames,
-    divided by ``sqrt(2)`` times the RMS temporal standard deviation (the
-    expected RMS difference of two independent frames).  About 0 for a slow
-    clip, 1 when consecutive frames are unrelated (measured: ocean 0.27,
-    flag crop 0.58, fire5 0.67, HD flame crop 0.80).
+    Evenly spread pairs of frames half a clip apart are blended 50/50 and
+    scored by :func:`chaosynth.metrics.off_palette` against the clip (on
+    every other pixel).  Grey clips give 0.  Measured: HD flame crop 8.2%
+    (white-yellow over dark red makes pink-grey a flame never shows),
+    its 320x180 downscale 1.8%, fire5 0.03%, tree, ocean, flag 0.00%.
     """
-    v = frames[:, ::2, ::2].astype(np.float32)
-    if v.shape[0] < 2:
+    if frames.shape[-1] != 3 or frames.shape[0] < 2:
         return 0.0
-    step = float(np.sqrt(np.median(((v[1:] - v[:-1]) ** 2).mean(axis=(1, 2, 3)))))
-    sd = float(np.sqrt(v.var(axis=0).mean()))
-    return step / (np.sqrt(2.0) * sd) if sd > 0 else 0.0
+    from chaosynth.metrics import off_palette
+
+    t = frames.shape[0]
+    a = np.linspace(0, t - 1, min(pairs, t), dtype=np.int64)
+    b = (a + t // 2) % t
+    sub = frames[:, ::2, ::2]
+    mix = ((sub[a].astype(np.float32) + sub[b]) / 2.0).round().astype(np.uint8)
+    return float(off_palette(sub, mix))
