@@ -76,7 +76,7 @@ def task_pixels(path):
 
 def _edm_forecaster(kind, train, lag, e, theta):
     import pandas as pd
-    from pyEDM import SMap, Simplex
+    from pyEDM import Simplex, SMap
 
     span = lag * (e - 1)
 
@@ -103,8 +103,8 @@ def _edm_forecaster(kind, train, lag, e, theta):
 
 
 def task_forecast(lag_arg):
-    from pyEDM import EmbedDimension, PredictNonlinear
     import pandas as pd
+    from pyEDM import EmbedDimension, PredictNonlinear
 
     lag = int(lag_arg)
     out = {}

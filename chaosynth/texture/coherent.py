@@ -41,7 +41,7 @@ from typing import Callable
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.texture.moments import auto_patch, clip_lag_dim, blend_off_palette, patch_distance_tables
+from chaosynth.texture.moments import auto_patch, blend_off_palette, clip_lag_dim, patch_distance_tables
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
