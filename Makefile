@@ -46,8 +46,8 @@ bench-peers: install $(PEERS)/.installed
 	$(BIN)/python benchmarks/bench_peers.py --peers-python $(PEERS)/bin/python
 
 lint: install
-	$(BIN)/python -m pip install --quiet ruff
 	$(BIN)/ruff check chaosynth tests benchmarks
+	$(BIN)/mypy
 
 clean:
 	rm -rf $(DEMO) .pytest_cache fuzz-report.jsonl

@@ -49,10 +49,12 @@ from typing import Callable, Mapping
 
 import numpy as np
 
-from chaosynth.jsonsafe import jsonable
 from chaosynth import metrics as M
 from chaosynth.errors import ChaosynthError, ParameterError
+from chaosynth.jsonsafe import jsonable
 from chaosynth.params import PredictParams
+from chaosynth.pixels import to_uint8
+from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH, MOCAP_FPS, MOCAP_MIN_FRAMES, TEXTURE_MIN_FRAMES
 
 __all__ = [
     "DEFAULT_LENGTH",
@@ -80,7 +82,7 @@ HORIZONS = {
     "series": (1, 5, 10, 25, 50, 100, "all"),
 }
 #: Fewest training frames per kind (the embedding needs a few cycles).
-MIN_TRAIN = {"video": 12, "mocap": 32, "series": 16}
+MIN_TRAIN = {"video": TEXTURE_MIN_FRAMES, "mocap": MOCAP_MIN_FRAMES, "series": 16}
 VALID_THRESHOLD = 0.5
 #: Smallest frame side with appearance figures (SSIM's 7x7 window).
 APPEARANCE_MIN_SIDE = 7
@@ -330,7 +332,7 @@ def prepare_frames(frames: np.ndarray, *, crop=None, downscale: int = 1, max_fra
         if hh < f or ww < f:
             raise ParameterError(f"downscale {f}: larger than the {h2}x{w2} frame")
         x = frames[:, :hh, :ww].astype(np.float32).reshape(t2, hh // f, f, ww // f, f, c2).mean(axis=(2, 4))
-        frames = np.clip(np.rint(x), 0, 255).astype(np.uint8)
+        frames = to_uint8(x)
         notes.append(f"downscaled {f}x by {f}x{f} block means to {hh // f}x{ww // f}")
     return np.ascontiguousarray(frames), notes
 
@@ -395,8 +397,6 @@ def evaluate_video(
     horizons = HORIZONS["video"]
     summary = _base_summary("video", t, n_train, n_long, s0, methods, train_fraction, horizons)
     summary["size"] = [int(h), int(w), int(c)]
-    from chaosynth.texture.pipeline import KERNEL_OVERLAP, KERNEL_PATCH
-
     # the kernel model's grid (coherent output moves its grid every frame: no fixed border lines)
     kp = KERNEL_PATCH if patch is None else int(patch)
     ko = KERNEL_OVERLAP if overlap is None else int(overlap)
@@ -468,7 +468,7 @@ def evaluate_motion(
     values: np.ndarray,
     methods: Mapping[str, PredictParams],
     *,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     train_fraction: float = DEFAULT_TRAIN_FRACTION,
     length: float = DEFAULT_LENGTH,
     synth_options: Mapping | None = None,
@@ -824,7 +824,7 @@ def format_table(summary: dict) -> str:
     """The table as aligned plain text (group names over their columns)."""
     cols, rows = table(summary)
     widths = [max(len(hd), *(len(r[i]) for r in rows)) for i, (_, hd) in enumerate(cols)]
-    groups, line = [], ""
+    groups = []
     i = 0
     while i < len(cols):
         g = cols[i][0]

@@ -31,6 +31,7 @@ from chaosynth.mocap.amc import format_number
 from chaosynth.mocap.asf import ROOT, Skeleton
 from chaosynth.mocap.rotations import euler_to_matrix, matrix_to_euler
 from chaosynth.mocap.skeleton import local_rotations, root_transform
+from chaosynth.presets import MOCAP_FPS
 
 #: Metres to the BVH length unit.
 UNITS = {"m": 1.0, "cm": 100.0, "mm": 1000.0, "in": 1.0 / 0.0254}
@@ -68,7 +69,7 @@ class BVH:
     end_sites: list
     motion: np.ndarray
     frame_time: float
-    text: "BVHText | None" = None
+    text: BVHText | None = None
 
     @property
     def fps(self) -> float:
@@ -128,7 +129,7 @@ def write_bvh(
     path: str | os.PathLike,
     skeleton: Skeleton,
     values,
-    fps: float = 120.0,
+    fps: float = MOCAP_FPS,
     *,
     rotation_order: str = "ZXY",
     units: str = "cm",
@@ -211,7 +212,7 @@ class BVHText:
     rows: list
     row_lines: list
     newline: str
-    number: "NumberFormat"
+    number: NumberFormat
 
 
 @dataclass(frozen=True)
