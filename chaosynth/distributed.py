@@ -122,7 +122,7 @@ def probe_scheduler(address: str, timeout: float) -> None:
             if not 0 < n <= MAX_HANDSHAKE_BYTES:
                 raise DaskUnavailable(f"{address} is not a dask scheduler (it answered, but not with a dask handshake)")
             body = _recv_exact(sock, n, deadline)
-    except (TimeoutError, socket.timeout):
+    except TimeoutError:
         raise DaskUnavailable(late) from None
     except EOFError:
         raise DaskUnavailable(
