@@ -17,19 +17,26 @@ Here the same ingredients choose *which source moment* each patch shows:
 3. **choice** — among their successors, the patch's own next moment and the
    moments its left and upper neighbours just took, the one of least
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
-   + w_share * [too many patches already show it]``: the transition term is
-   the delay-space distance of the candidate's predecessor to the history
-   (zero when the patch continues its track), the mismatch is the squared
-   difference with what is already placed in the overlap;
+   + w_share * [too much of the frame already shows it]`` less a seeded
+   Gumbel draw (``temperature``): the transition term is the delay-space
+   distance of the candidate's predecessor to the history (zero when the
+   patch continues its track), the mismatch is the squared difference with
+   what is already placed in the overlap.  No stalls or short back-steps;
+   a track leaves the clip's end early enough to fade;
 4. **render** — the chosen moment's pixels, joined to the placed ones along a
-   minimum-error cut and corrected by the low frequencies of a feathered
-   composite (:mod:`chaosynth.texture.seams`).  The grid drifts by a pixel
-   a frame, back and forth over one stride, so that no cut stays on one line.
+   low-error cut and corrected by the low frequencies of a feathered
+   composite (:mod:`chaosynth.texture.seams`); a patch that changes moment
+   cross-fades from its old track for a couple of frames unless blending
+   moments leaves the clip's palette (flames).  The grid drifts by a pixel
+   a frame, back and forth over one stride, so that no cut stays on one line;
+   pixels no source moment changes are kept exactly.
 
-Every output pixel is a source pixel except near cuts, so the grain, palette
-and structure are the source's; the share term keeps the output from
-collapsing into a replay of whole frames.  Serial and deterministic: the same
-input and settings give the same bytes.
+Every output pixel is a source pixel except near cuts and during fades, so
+the grain, palette and structure are the source's; the share terms keep the
+output from collapsing into a replay of whole frames.  Serial and
+deterministic: the same input and settings give the same bytes, whatever
+``--jobs`` or executor.  Every rule and default was chosen by a measurement
+recorded in BENCHMARKS.md ("Texture appearance": how the design was chosen).
 """
 
 from __future__ import annotations
