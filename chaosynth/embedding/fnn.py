@@ -248,10 +248,20 @@ def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scal
     return out_a, out_b
 
 
+#: The kd-tree sweep queries at most this many reference points (evenly spread over the
+#: points that exist at every dimension); neighbours are still searched among all points.
+#: Series up to this length are unchanged; a 10^6-sample series costs a tenth of the queries
+#: (the FNN fraction of 10^5 points has a standard error under 0.002).
+TREE_MAX_REF = 100_000
+
+
 def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers=1):
     """kd-tree sweep for one long series."""
     from scipy.spatial import cKDTree  # imported here: 0.3 s of start-up for every other caller
     t = x1.size
+    top = max(t - max_dim * lag, 2)
+    ref_all = (np.unique(np.linspace(0, top - 1, TREE_MAX_REF).round().astype(np.int64))
+               if t - lag > TREE_MAX_REF else None)
     out_a = np.full(max_dim, np.nan)
     out_b = np.full(max_dim, np.nan)
     scale = np.array([x1.std()])
@@ -262,11 +272,13 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
             break
         pts = np.stack([x1[k * lag : k * lag + m] for k in range(d)], axis=1)
         tree = cKDTree(pts, balanced_tree=_TREE_BALANCED)
-        nn = np.full(m, -1)
-        nd = np.zeros(m)
-        todo = np.arange(m)
+        ref = np.arange(m) if ref_all is None else ref_all[ref_all < m]
+        nn_r = np.full(ref.size, -1)
+        nd_r = np.zeros(ref.size)
+        todo_r = np.arange(ref.size)  # positions in ref still without a neighbour
         k = min(m, _TREE_K0)
-        while todo.size:
+        while todo_r.size:
+            todo = ref[todo_r]
             dd, ii = tree.query(pts[todo] if todo.size < m else pts, k=k, p=p, workers=workers)
             dd = np.atleast_2d(dd.reshape(todo.size, -1))
             ii = np.atleast_2d(ii.reshape(todo.size, -1))
@@ -276,18 +288,19 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
             got = ok.any(axis=1)
             first = ok.argmax(axis=1)
             g = np.flatnonzero(got)
-            sel = todo[g]
-            nn[sel] = ii[g, first[g]]
-            nd[sel] = dd[g, first[g]]
-            todo = todo[~got]
+            sel = todo_r[g]
+            nn_r[sel] = ii[g, first[g]]
+            nd_r[sel] = dd[g, first[g]]
+            todo_r = todo_r[~got]
             if k >= m:
                 break
             k = min(m, _TREE_GROWTH * k)
-        valid = nn >= 0
+        valid = nn_r >= 0
         if not valid.all():
-            nn = np.where(valid, nn, 0)
-        dist = nd**2 if norm == "euclidean" else nd
-        frac, e, estar = _stats(x1[None, :], lag, d, m, nn[None, :], dist[None, :], norm, scale, rtol, atol)
+            nn_r = np.where(valid, nn_r, 0)
+        dist = nd_r**2 if norm == "euclidean" else nd_r
+        pts_arg = m if ref_all is None else ref
+        frac, e, estar = _stats(x1[None, :], lag, d, pts_arg, nn_r[None, :], dist[None, :], norm, scale, rtol, atol)
         if norm == "euclidean":
             out_a[d - 1] = frac[0]
             if stop_below is not None and frac[0] < stop_below:

@@ -46,6 +46,10 @@ SERIES_TUNE_KH = True
 LAG_FACTORS = (0.75, 0.875, 1.125, 1.25)
 DIM_OFFSETS = (-1, 0, 1, 2)
 K_CHOICES = (4, 8, 16)
+#: Skill is scored on at most the last this many samples (the base MI/FNN estimate still sees
+#: the whole series): every candidate refits the model, so a 10^6-sample series would cost
+#: 27 fits of 800,000 rows (130 s in all, measured); 20,000 recent samples are plenty to rank them.
+SKILL_MAX_SAMPLES = 20_000
 H_CHOICES = (0.25, 0.5, 1.0, 2.0)
 
 
@@ -204,6 +208,9 @@ def select_by_skill(
     base = estimate if estimate is not None else estimate_embedding(
         x, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, fnn_threshold=fnn_threshold, keep_curves=False)
     active = ~base.constant
+    if t > SKILL_MAX_SAMPLES:
+        x = x[-SKILL_MAX_SAMPLES:]
+        t = SKILL_MAX_SAMPLES
     n_val = int(round(validation * t))
     t_fit = t - n_val
     h = default_horizon(base) if horizon is None else int(horizon)
