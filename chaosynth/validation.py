@@ -73,3 +73,25 @@ def positive_float(value, name: str) -> float:
     if not np.isfinite(fv) or fv <= 0:
         raise ParameterError(f"{name}: must be a positive finite number, got {value!r}")
     return fv
+
+
+def check_seed(seed) -> int:
+    """Validate a ``seed`` option (a non-negative integer)."""
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
+        raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
+    if seed < 0:
+        raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
+    return int(seed)
+
+
+def check_bool(value, name: str) -> bool:
+    """A true boolean option (``bool("no")`` is True: strings and numbers are refused)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ParameterError(f"{name}: expected True or False, got {value!r}")
+    return bool(value)
+
+
+def require_fitted(obj, attr: str) -> None:
+    """Raise the project's error when ``obj`` has not been fitted (``attr`` still unset)."""
+    if getattr(obj, attr, None) is None:
+        raise ParameterError(f"{obj.name}: not fitted; call fit(x) before forecast")

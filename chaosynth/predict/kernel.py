@@ -30,12 +30,12 @@ from __future__ import annotations
 import numpy as np
 
 from chaosynth.embedding.delay import DelayLayout, cap_layout, embed
-from chaosynth.embedding.estimate import EmbeddingEstimate, estimate_embedding
+from chaosynth.embedding.estimate import DIM_METHODS, EmbeddingEstimate, estimate_embedding
 from chaosynth.embedding.skill import MODEL_SELECT, SELECT_METHODS
 from chaosynth.errors import ParameterError
 from chaosynth.neighbours import pairwise_sq_dists, smallest_k
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.validation import as_series, positive_float, positive_int
+from chaosynth.validation import as_series, check_bool, check_seed, positive_float, positive_int, require_fitted
 
 KERNELS = ("gaussian", "epanechnikov")
 STANDARDIZE = ("channel", "global", "none")
@@ -269,23 +269,25 @@ class KernelPredictor:
         self.kernel = kernel
         self.lags, self.dims = lags, dims
         self.max_lag, self.max_dim = max_lag, int(max_dim)
+        if dim_method not in DIM_METHODS:
+            raise ParameterError(f"dim_method: must be one of {DIM_METHODS}, got {dim_method!r}")
         self.dim_method, self.fnn_threshold = dim_method, float(fnn_threshold)
-        self.univariate = bool(univariate)
-        self.consistent = bool(consistent)
+        self.univariate = check_bool(univariate, "univariate")
+        self.consistent = check_bool(consistent, "consistent")
         self.pull = pull
-        self.auto = bool(auto)
+        self.auto = check_bool(auto, "auto")
         self.standardize = standardize
         self.clip = None if clip is None else float(clip)
         self.max_span_fraction = float(max_span_fraction)
         self.theiler = int(theiler)
         self.estimate = estimate
-        self.branch = bool(branch)
-        self.local_linear = bool(local_linear)
+        self.branch = check_bool(branch, "branch")
+        self.local_linear = check_bool(local_linear, "local_linear")
         self.ridge = float(ridge)
-        self.no_stall = bool(no_stall)
+        self.no_stall = check_bool(no_stall, "no_stall")
         self.stall_window = int(stall_window)
         self.stall_memory = positive_int(stall_memory, "stall_memory")
-        self.seed = seed
+        self.seed = check_seed(seed)  # the kernel model is deterministic; kept so every predictor takes it
         if select not in SELECT_METHODS:
             raise ParameterError(f"select: must be one of {SELECT_METHODS}, got {select!r}")
         self.select = select
@@ -458,6 +460,7 @@ class KernelPredictor:
         np.ndarray [shape=(steps, C)]
             Row 0 predicts frame ``start + 1``; units of the training series.
         """
+        require_fitted(self, "x_")
         steps = check_steps(steps)
         start = check_start(start, self.n_frames_)
         return self._run(self.x_[: start + 1], steps, "start")
@@ -476,6 +479,7 @@ class KernelPredictor:
         -------
         np.ndarray [shape=(steps, C)]
         """
+        require_fitted(self, "x_")
         steps = check_steps(steps)
         history = as_series(history, "history", min_length=1)
         if history.shape[1] != self.n_channels_:

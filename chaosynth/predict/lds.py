@@ -29,8 +29,8 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.predict.linear import PCABasis, check_bool, check_seed, pca_basis, require_fitted
-from chaosynth.validation import as_series, positive_int
+from chaosynth.predict.linear import PCABasis, pca_basis
+from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted
 
 __all__ = [
     "LDSPredictor",

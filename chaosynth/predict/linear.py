@@ -19,7 +19,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.validation import as_series, positive_int
+from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted  # noqa: F401 (re-exported)
 
 __all__ = ["PCABasis", "pca_basis", "PCAARPredictor"]
 
@@ -106,26 +106,6 @@ def pca_basis(x: np.ndarray, n_components: int) -> PCABasis:
         components = (u.T @ xc) / s[:, None] if n else np.zeros((0, c))
         states = u * s
     return PCABasis(mean=mean, components=components, states=states, singular_values=s)
-
-
-def check_seed(seed) -> int:
-    """Validate a ``seed`` option (a non-negative integer)."""
-    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
-        raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
-    if seed < 0:
-        raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
-    return int(seed)
-
-
-def check_bool(value, name: str) -> bool:
-    if not isinstance(value, (bool, np.bool_)):
-        raise ParameterError(f"{name}: expected True or False, got {value!r}")
-    return bool(value)
-
-
-def require_fitted(obj, attr: str) -> None:
-    if getattr(obj, attr, None) is None:
-        raise ParameterError(f"{obj.name}: not fitted; call fit(x) before forecast")
 
 
 def _ar_least_squares(s: np.ndarray, order: int) -> tuple[np.ndarray, float]:

@@ -11,8 +11,7 @@ from __future__ import annotations
 import numpy as np
 
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.predict.linear import require_fitted
-from chaosynth.validation import as_series
+from chaosynth.validation import as_series, require_fitted
 
 __all__ = ["LoopPredictor", "LastFramePredictor"]
 

@@ -32,8 +32,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.predict.linear import check_bool, check_seed, require_fitted
-from chaosynth.validation import as_series, positive_float
+from chaosynth.validation import as_series, check_bool, check_seed, positive_float, require_fitted
 
 __all__ = ["VideoTexturePredictor", "frame_distances", "filter_distances"]
 

@@ -97,3 +97,25 @@ def test_santa_fe_laser_beats_persistence(samples):
             pers[h].append(x[o - 1, 0] - x[o + h - 1, 0])
     for h in (1, 10):
         assert np.sqrt(np.mean(np.square(err[h]))) < 0.6 * np.sqrt(np.mean(np.square(pers[h])))
+
+
+@pytest.mark.parametrize("option, value", [("univariate", "no"), ("consistent", 1), ("auto", "yes"),
+                                           ("branch", None), ("local_linear", "false"), ("no_stall", 0.0),
+                                           ("dim_method", "kennel"), ("seed", -1), ("seed", 1.5)])
+def test_kernel_options_are_checked_alike(option, value):
+    from chaosynth.errors import ParameterError
+    from chaosynth.predict import make_predictor
+
+    with pytest.raises(ParameterError, match=option):
+        make_predictor("kernel", **{option: value})
+
+
+def test_forecast_before_fit_is_the_projects_error():
+    from chaosynth.errors import ParameterError
+    from chaosynth.predict import make_predictor
+
+    model = make_predictor("kernel")
+    with pytest.raises(ParameterError, match="not fitted"):
+        model.forecast(3)
+    with pytest.raises(ParameterError, match="not fitted"):
+        model.forecast_from(np.zeros((10, 1)), 3)
