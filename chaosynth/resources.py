@@ -106,13 +106,15 @@ def texture_memory(n_frames: int, height: int, width: int, channels: int, n_new:
     samples = height * width * channels
     if method == "coherent":
         size = max(24, int(patch or 24))
-        stride = max(1, size - int(round(0.375 * size)))
+        from chaosynth.texture.moments import default_overlap
+
+        stride = max(1, size - default_overlap(size))
         n_patches = (height // stride + 2) * (width // stride + 2)
         return (PROCESS_BASE_BYTES + 2 * n_frames * samples + 4 * n_frames * n_frames * n_patches
                 + 24 * samples + n_new * (samples + 8 * n_patches + 8))  # output, labels per patch
     base = PROCESS_BASE_BYTES * (1 + max(0, workers if workers > 1 else 0)) + 10 * n_frames * samples
     if patch is None:
-        from chaosynth.texture.pipeline import KERNEL_PATCH
+        from chaosynth.presets import KERNEL_PATCH
 
         patch = KERNEL_PATCH
     if method != "kernel":

@@ -48,7 +48,14 @@ from typing import Callable
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.texture.moments import auto_patch, blend_off_palette, clip_lag_dim, patch_distance_tables
+from chaosynth.pixels import to_uint8
+from chaosynth.texture.moments import (
+    auto_patch,
+    blend_off_palette,
+    clip_lag_dim,
+    default_overlap,
+    patch_distance_tables,
+)
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
@@ -254,7 +261,7 @@ def synthesize_coherent(
         size, ov = auto_patch(frames)
         p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
     elif p.overlap is None:
-        p = replace(p, overlap=max(1, int(round(0.375 * p.patch))) if p.patch > 2 else 0)
+        p = replace(p, overlap=default_overlap(p.patch))
     if p.factor is None:
         p = replace(p, factor=max(4, int(p.patch) // 8))
     if p.fade is None:
@@ -401,7 +408,7 @@ def synthesize_coherent(
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
         if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
             canvas[still] = still_value
-        out[k] = np.clip(np.rint(canvas), 0, 255).astype(np.uint8)
+        out[k] = to_uint8(canvas)
         moments[k] = np.unique(labels[:, now + 1]).size
         if on_progress:
             on_progress(k + 1, n_new)

@@ -26,8 +26,10 @@ from __future__ import annotations
 import numpy as np
 
 from chaosynth.errors import ParameterError
+from chaosynth.neighbours import pairwise_sq_dists
 
-__all__ = ["auto_patch", "block_mean", "clip_lag_dim", "correlation_length", "patch_distance_tables", "blend_off_palette"]
+__all__ = ["auto_patch", "blend_off_palette", "block_mean", "clip_lag_dim", "correlation_length", "default_overlap",
+           "patch_distance_tables"]
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
@@ -61,18 +63,6 @@ def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
     return out
 
 
-def _sq_distances(z: np.ndarray) -> np.ndarray:
-    """Mean squared distances between the rows of ``z`` [shape=(T, m)] -> (T, T) float32."""
-    z = z.astype(np.float64)
-    z = z - z.mean(axis=0)
-    g = z @ z.T
-    n = np.diag(g)
-    d = (n[:, None] + n[None, :] - 2.0 * g) / max(1, z.shape[1])
-    np.maximum(d, 0.0, out=d)
-    np.fill_diagonal(d, 0.0)
-    return d.astype(np.float32)
-
-
 def patch_distance_tables(frames: np.ndarray, boxes, factor: int = 4) -> np.ndarray:
     """For every patch, the distance between every two source moments.
 
@@ -95,7 +85,8 @@ def patch_distance_tables(frames: np.ndarray, boxes, factor: int = 4) -> np.ndar
     for i, (y0, y1, x0, x1) in enumerate(boxes):
         blk = cv[:, y0 // factor : max(y0 // factor + 1, -(-y1 // factor)),
                  x0 // factor : max(x0 // factor + 1, -(-x1 // factor))]
-        out[i] = _sq_distances(blk.reshape(t, -1))
+        z = blk.reshape(t, -1)
+        out[i] = pairwise_sq_dists(z) / max(1, z.shape[1])  # mean over the state's values
     return out
 
 
@@ -157,12 +148,17 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     return out[0], out[1]
 
 
+def default_overlap(patch: int) -> int:
+    """The coherent renderer's overlap for a patch size: 3/8 of it (at least 1; 0 for patches under 3 px)."""
+    return max(1, int(round(0.375 * patch))) if patch > 2 else 0
+
+
 def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     """Patch size and overlap from the content.
 
     ``patch = max(1.5 x`` the geometric mean of the two correlation lengths,
     a fifth of the frame's shorter side``)``, within :data:`PATCH_RANGE`;
-    ``overlap = 3/8`` of it.  The correlation length alone sees only the
+    overlap :func:`default_overlap`.  The correlation length alone sees only the
     ripples of a whole object: on the full DynTex flag (352x288) it gives
     24 px, and patches that small shred the flag's flying end into moments
     that do not fit together; 58 px keep it whole (seam score 3.9 -> 2.3).
@@ -172,7 +168,7 @@ def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     size = int(round(max(1.5 * np.sqrt(ly * lx), min(h, w) / 5.0)))
     size = int(np.clip(size, *PATCH_RANGE))
     size = max(2, min(size, max(h, w)))
-    return size, max(1, int(round(0.375 * size)))
+    return size, default_overlap(size)
 
 
 def blend_off_palette(frames: np.ndarray, *, pairs: int = 12) -> float:
