@@ -109,7 +109,7 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
     try:
         new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap,
                                         start=t - 1, executor=executor, on_progress=bar,
-                                        on_stage=None if quiet else (lambda m: info(m, quiet)))
+                                        on_stage=lambda m: info(m, quiet))
     finally:
         bar.close()
     t_synth = time.perf_counter()

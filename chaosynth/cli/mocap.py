@@ -372,15 +372,9 @@ def _positions(inp, output, frames, start, reference_joint, params, quiet, force
     joints = _joint_groups(table.names, inp) if table.has_header else [f"j{j}" for j in range(c // 3)]
     ref = _reference_index(reference_joint, joints, inp)
 
-    from chaosynth.mocap.pipeline import MIN_FRAMES, MOCAP_MODEL_OPTIONS, synthesize_positions
+    from chaosynth.mocap.pipeline import MOCAP_MODEL_OPTIONS, synthesize_positions
 
-    if t < MIN_FRAMES:
-        raise InputError(f"{inp.name}: {t} frame(s); at least {MIN_FRAMES} are needed to model the motion")
-    s = t - 1 if start is None else start
-    if s >= t:
-        raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
-    if frames < s + 2:
-        raise InputError(f"--frames {frames} does not extend the {s + 1} input frames kept; ask for at least {s + 2}")
+    s = _check_length(inp.name, t, start, frames)
     from chaosynth.resources import check_motion_memory
 
     check_motion_memory(t, c, frames - s - 1, option=f"--frames {frames}")

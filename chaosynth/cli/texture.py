@@ -97,7 +97,7 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     try:
         new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap, start=s,
                                         executor=executor, on_progress=bar,
-                                        on_stage=None if quiet else (lambda m: info(m, quiet)))
+                                        on_stage=lambda m: info(m, quiet))
     finally:
         bar.close()
         close()
