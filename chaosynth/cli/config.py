@@ -116,8 +116,15 @@ def load_config(path: str | Path, commands: dict[str, click.Command] | None = No
         or a value of the wrong type or out of range.
     """
     from chaosynth.cli.main import COMMANDS
+    from chaosynth.errors import InputError
+    from chaosynth.io.paths import input_file
 
     p = Path(path)
+    try:
+        input_file(p, folder_ok=True)
+    except InputError as exc:
+        if p.exists():  # a device, FIFO or socket: reading it would never end
+            raise ConfigError(str(exc)) from None
     try:
         data = tomllib.loads(p.read_text(encoding="utf-8"))
     except FileNotFoundError:

@@ -143,3 +143,12 @@ def test_series_readers_print_no_stray_warnings(tmp_path, recwarn):
     with pytest.raises(InputError, match="bad.npy"):
         read_series(tmp_path / "bad.npy")
     assert not [str(w.message) for w in recwarn.list]
+
+
+def test_config_that_is_a_fifo_is_refused_not_read(clip, tmp_path):
+    fifo = tmp_path / "cfg.toml"
+    os.mkfifo(fifo)  # reading it would block for ever
+    r = CliRunner().invoke(main, ["--config", str(fifo), "texture", str(clip), "-n", "30", "-q",
+                                  "-o", str(tmp_path / "o.avi")])
+    _one_line(r, 2, "cfg.toml", "not a regular file")
+    assert not (tmp_path / "o.avi").exists()
