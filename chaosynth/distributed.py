@@ -18,6 +18,10 @@ and a worker that dies while running a patch is replaced and the patch
 rescheduled by the scheduler itself, up to ``distributed.scheduler.allowed-failures``
 times (default 3), after which its future raises ``KilledWorker`` and the
 pipeline reports the patch by index and pixel box.
+
+This module imports only the ground floor (:mod:`chaosynth.executors`,
+:mod:`chaosynth.errors`), never :mod:`chaosynth.parallel`;
+:func:`chaosynth.backends.make_executor` chooses between them.
 """
 
 from __future__ import annotations
@@ -31,6 +35,7 @@ import struct
 import time
 
 from chaosynth.errors import ChaosynthError, ParameterError
+from chaosynth.executors import default_jobs, pin_blas_threads
 
 #: dask settings of the workers a ``LocalCluster`` starts.  The nanny's default
 #: ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold at 128 KiB, so
@@ -140,8 +145,6 @@ def _pin_plugin(worker_plugin_base):
         name = "chaosynth-pin-blas"
 
         def setup(self, worker):
-            from chaosynth.parallel import pin_blas_threads
-
             pin_blas_threads(1)
 
     return PinBLAS()
@@ -159,8 +162,9 @@ class DaskExecutor(cf.Executor):
     Attributes
     ----------
     max_workers : int
-        Worker threads in the cluster now (read by the pipeline to size how
-        many patches it keeps in flight).
+        Worker threads in the cluster now (read by
+        :func:`chaosynth.executors.bounded_map` to size how many tasks it
+        keeps in flight).
     """
 
     def __init__(self, client, *, retries: int = DEFAULT_RETRIES):
@@ -225,8 +229,6 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
         raise ParameterError("scheduler: give 'local' or an address such as tcp://host:8786")
     cluster = None
     if address == "local":
-        from chaosynth.parallel import default_jobs
-
         n = default_jobs() if jobs is None else int(jobs)
         if n < 1:
             raise ParameterError(f"jobs: must be >= 1, got {n}")

@@ -1,7 +1,9 @@
-"""Executors for per-patch work: serial, a process pool, or a dask.distributed cluster.
+"""The local process pool for per-patch work, and the lifetime of its workers.
 
-All are ``concurrent.futures.Executor`` objects, so the driver code is the same.
-Workers pin BLAS to one thread (threadpoolctl): with two cores, two workers of
+:func:`chaosynth.backends.make_executor` (also importable from here) chooses
+between it, the in-process :class:`~chaosynth.executors.SerialExecutor` and a
+dask cluster (:mod:`chaosynth.distributed`).  Workers pin BLAS to one thread
+(:func:`~chaosynth.executors.pin_blas_threads`): with two cores, two workers of
 two BLAS threads each ran a patch 2-3x slower than one thread each.
 
 Pool workers never outlive their parent: on Linux they ask the kernel for
@@ -9,6 +11,9 @@ SIGKILL when the parent dies (``prctl(PR_SET_PDEATHSIG)``), and everywhere a
 watch thread exits the worker once its parent process is gone.  They ignore
 SIGINT (the parent handles Ctrl-C and ends them with :func:`terminate_workers`)
 and take the default action for SIGTERM and SIGHUP.
+
+This module imports only the ground floor (:mod:`chaosynth.executors`,
+:mod:`chaosynth.errors`), never :mod:`chaosynth.distributed`.
 """
 
 from __future__ import annotations
@@ -22,8 +27,13 @@ import sys
 import threading
 import time
 import weakref
+from collections.abc import Callable
 
-from chaosynth.errors import ParameterError
+# Re-exported: their home is the ground floor, chaosynth.executors.
+from chaosynth.executors import SerialExecutor, default_jobs, pin_blas_threads
+
+__all__ = ["PARENT_POLL_SECONDS", "ProcessPool", "SerialExecutor", "default_jobs",
+           "pin_blas_threads", "process_pool", "terminate_workers", "worker_init"]
 
 # A forked worker inherits the parent's unreachable-but-uncollected objects, and its
 # garbage collector frees them there.  For a PyAV codec context with FFmpeg's slice
@@ -32,28 +42,6 @@ from chaosynth.errors import ParameterError
 # encodes in the same process).  Collecting in the parent just before every fork
 # frees such objects where their threads exist.
 os.register_at_fork(before=gc.collect)
-
-
-def pin_blas_threads(n: int = 1) -> None:
-    """Limit BLAS/OpenMP pools of this process to ``n`` threads."""
-    from threadpoolctl import threadpool_limits
-
-    threadpool_limits(limits=n)
-
-
-class SerialExecutor(cf.Executor):
-    """Runs tasks in the calling thread, lazily, in submission order."""
-
-    def submit(self, fn, /, *args, **kwargs):
-        fut: cf.Future = cf.Future()
-        try:
-            fut.set_result(fn(*args, **kwargs))
-        except BaseException as exc:  # noqa: BLE001 - delivered through the future
-            fut.set_exception(exc)
-        return fut
-
-    def map(self, fn, *iterables, timeout=None, chunksize=1):
-        return map(fn, *iterables)
 
 
 _PR_SET_PDEATHSIG = 1
@@ -94,48 +82,30 @@ def terminate_workers() -> None:
                 pass
 
 
-def default_jobs() -> int:
-    try:
-        return max(1, len(os.sched_getaffinity(0)))
-    except AttributeError:  # pragma: no cover - non-Linux
-        return max(1, os.cpu_count() or 1)
+class ProcessPool(cf.ProcessPoolExecutor):
+    """A ``ProcessPoolExecutor`` that says how many workers it has.
 
-
-def make_executor(jobs: int | None = None, scheduler: str | None = None):
-    """An executor for ``jobs`` local workers, or for a dask scheduler.
-
-    Parameters
+    Attributes
     ----------
-    jobs : int, optional
-        1 runs in-process; more starts a process pool; default all cores.
-    scheduler : str, optional
-        ``"local"`` starts a dask ``LocalCluster`` with ``jobs`` workers; an
-        address such as ``tcp://host:8786`` connects to a running scheduler.
-
-    Returns
-    -------
-    executor, closer
-        A ``concurrent.futures.Executor`` and a function that shuts it (and any
-        cluster it started) down.
+    max_workers : int
+        Its worker processes (read by :func:`chaosynth.executors.bounded_map`
+        to size how many tasks it keeps in flight).
     """
-    if scheduler:
-        from chaosynth.distributed import dask_executor
 
-        return dask_executor(scheduler, jobs)
-    jobs = default_jobs() if jobs is None else int(jobs)
-    if jobs < 1:
-        raise ParameterError(f"jobs: must be >= 1, got {jobs}")
-    if jobs == 1:
-        ex = SerialExecutor()
-        return ex, ex.shutdown
-    jobs = min(jobs, default_jobs())  # more processes than cores only adds overhead (the CLI says so)
-    if jobs == 1:
-        ex = SerialExecutor()
-        return ex, ex.shutdown
-    # PR_SET_PDEATHSIG follows the thread that forks: the workers are started here,
-    # and asked for it only when this is the main thread (which lives as long as the process).
+    def __init__(self, max_workers: int, **kwargs):
+        super().__init__(max_workers=max_workers, **kwargs)
+        self.max_workers = int(max_workers)
+
+
+def process_pool(jobs: int) -> tuple[ProcessPool, Callable[[], None]]:
+    """A started pool of ``jobs`` worker processes (BLAS pinned to one thread each), and its closer.
+
+    The workers are started here, from the calling thread: ``PR_SET_PDEATHSIG``
+    follows the thread that forks, so it is asked for only when this is the
+    main thread (which lives as long as the process).
+    """
     main = threading.current_thread() is threading.main_thread()
-    ex = cf.ProcessPoolExecutor(max_workers=jobs, initializer=worker_init, initargs=(1, os.getpid(), main))
+    ex = ProcessPool(max_workers=jobs, initializer=worker_init, initargs=(1, os.getpid(), main))
     _POOLS.add(ex)
     try:
         ex.submit(int).result()  # start the workers now, from this thread
@@ -144,3 +114,13 @@ def make_executor(jobs: int | None = None, scheduler: str | None = None):
         ex.shutdown(wait=False, cancel_futures=True)
         raise
     return ex, lambda: ex.shutdown(wait=True, cancel_futures=True)
+
+
+def __getattr__(name: str):
+    # make_executor chooses between this pool and dask, so it lives above both (chaosynth.backends);
+    # it is still importable from here, looked up only when asked for.
+    if name == "make_executor":
+        from chaosynth.backends import make_executor
+
+        return make_executor
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -246,9 +246,9 @@ class _Counting(cf.Executor):
 
 
 def test_tasks_in_flight_are_bounded(clip, serial, monkeypatch):
-    from chaosynth.texture import pipeline
+    from chaosynth import executors
 
-    monkeypatch.setattr(pipeline, "IN_FLIGHT_PER_WORKER", 3)
+    monkeypatch.setattr(executors, "IN_FLIGHT_PER_WORKER", 3)
     ex = _Counting()
     new, _ = synthesize_texture(clip, N_NEW, params=PARAMS, executor=ex)
     assert np.array_equal(new, serial)
@@ -256,11 +256,17 @@ def test_tasks_in_flight_are_bounded(clip, serial, monkeypatch):
 
 
 def test_streamed_pixel_maps_equal_the_clip_estimate(clip):
+    """Chunked, streamed and on an executor, the maps are the estimate of all the clip's series at once."""
+    from chaosynth.embedding.estimate import estimate_embedding
     from chaosynth.texture.estimate import estimate_pixel_maps
     from chaosynth.texture.pipeline import pixel_maps_streamed
 
     opts = dict(max_dim=10, dim_method="fnn", fnn_threshold=0.05)
-    ref = estimate_pixel_maps(clip, options=opts, chunk_pixels=500)
-    got = pixel_maps_streamed(clip, options=opts, chunk_pixels=500, executor=_Counting(), in_flight=2)
+    ref = estimate_embedding(clip.reshape(clip.shape[0], -1).astype(np.float64), keep_curves=False, **opts)
+    ex = _Counting()
+    got = pixel_maps_streamed(clip, options=opts, chunk_pixels=500, executor=ex, in_flight=2)
+    assert ex.most == 2  # 3025 series in 7 chunks, two alive at a time
+    serial = estimate_pixel_maps(clip, options=opts, chunk_pixels=333)
     for k in ("lags", "dims", "constant"):
-        assert np.array_equal(getattr(ref, k), getattr(got, k))
+        assert np.array_equal(getattr(got, k).reshape(-1), getattr(ref, k))
+        assert np.array_equal(getattr(serial, k).reshape(-1), getattr(ref, k))

@@ -8,9 +8,7 @@ and a dask cluster.
 
 from __future__ import annotations
 
-import os
 import time
-from collections import deque
 from dataclasses import dataclass
 from typing import Callable, Iterable, Iterator
 
@@ -18,15 +16,17 @@ import numpy as np
 
 from chaosynth.embedding.estimate import EmbeddingEstimate
 from chaosynth.errors import ChaosynthError, ParameterError
+from chaosynth.executors import (
+    IN_FLIGHT_PER_WORKER,  # noqa: F401 - re-exported; its home is executors
+    TaskError,
+    bounded_map,
+    task_failure,
+)
 from chaosynth.params import PredictParams
 from chaosynth.pixels import to_uint8  # re-exported: the round-and-clip rule
 from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH
+from chaosynth.texture.estimate import CHUNK_PIXELS, PixelMaps, estimate_pixel_maps
 from chaosynth.texture.patches import PatchGrid, StreamingStitcher
-
-#: Patch tasks kept in flight per worker: enough to hide a slow patch, few
-#: enough that neither the tasks (each patch's pixels) nor the finished results
-#: waiting for their turn in patch order pile up in memory.
-IN_FLIGHT_PER_WORKER = 8
 
 
 @dataclass(frozen=True)
@@ -85,150 +85,47 @@ def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
     return task.index, new.reshape(task.n_new, h, w, c).astype(np.float32), stats
 
 
-class PatchError(ChaosynthError):
-    """A patch failed for good (its worker raised, or died more times than allowed)."""
-
-
-def _describe(exc: BaseException) -> str:
-    name = type(exc).__name__
-    if name == "KilledWorker":
-        return "the workers running it died every time it was tried (dask KilledWorker)"
-    if name == "BrokenProcessPool":
-        return "a worker process died (BrokenProcessPool)"
-    msg = " ".join(str(exc).split())
-    if len(msg) > 200:
-        msg = msg[:197] + "..."
-    return f"{name}: {msg}" if msg else name
+#: A patch (or a chunk of the per-pixel estimate) failed for good; the ground
+#: floor's :class:`chaosynth.executors.TaskError`, under its texture name.
+PatchError = TaskError
 
 
 def patch_failure(index: int, box: tuple[int, int, int, int], exc: BaseException) -> ChaosynthError:
     """One-line error naming the patch (index and pixel box) and why it failed.
 
     A :class:`ChaosynthError` from the model (e.g. a clip too short to embed)
-    keeps its class, so callers that catch ``InputError`` still do.
+    keeps its class, so callers that catch ``InputError`` still do
+    (:func:`chaosynth.executors.task_failure`).
     """
     y0, y1, x0, x1 = box
-    where = f"patch {index} (rows {y0}:{y1}, columns {x0}:{x1})"
-    if isinstance(exc, ChaosynthError):
-        try:
-            return type(exc)(f"{where}: {exc}")
-        except Exception:  # pragma: no cover - an exception class with another signature
-            return PatchError(f"{where}: {exc}")
-    return PatchError(f"{where} failed: {_describe(exc)}")
-
-
-def _executor_workers(executor) -> int:
-    for attr in ("max_workers", "_max_workers"):
-        n = getattr(executor, attr, None)
-        if isinstance(n, int) and n > 0:
-            return n
-    return max(1, os.cpu_count() or 1)
-
-
-def _bounded_map(fn, tasks: Iterable, executor, in_flight: int | None, fail) -> Iterator:
-    """``fn(task)`` over ``tasks`` in order, at most ``in_flight`` submitted ahead.
-
-    ``fail(task_label, exc)`` builds the exception raised when a task fails;
-    the label is ``task.index``.  Pending tasks are cancelled on the way out.
-    """
-    it = iter(tasks)
-    if executor is None:
-        for task in it:
-            try:
-                yield fn(task)
-            except Exception as exc:
-                raise fail(task.index, exc) from exc
-        return
-    if in_flight is None:
-        in_flight = IN_FLIGHT_PER_WORKER * _executor_workers(executor)
-    pending: deque = deque()
-
-    def submit_next() -> None:
-        task = next(it, None)
-        if task is not None:
-            pending.append((task.index, executor.submit(fn, task)))
-
-    try:
-        for _ in range(max(1, int(in_flight))):
-            submit_next()
-        while pending:
-            index, fut = pending.popleft()
-            try:
-                res = fut.result()
-            except Exception as exc:
-                raise fail(index, exc) from exc
-            del fut
-            submit_next()
-            yield res
-    finally:
-        for _, fut in pending:
-            fut.cancel()
+    return task_failure(f"patch {index} (rows {y0}:{y1}, columns {x0}:{x1})", exc)
 
 
 def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
                 ) -> Iterator[tuple[int, np.ndarray, dict]]:
     """Results of :func:`synthesize_patch` over ``tasks``, in task order.
 
-    At most ``in_flight`` tasks (default :data:`IN_FLIGHT_PER_WORKER` per
-    worker) are submitted ahead of the one being consumed, so the tasks are
-    built lazily and memory stays bounded however many patches there are.  A
-    task that fails raises :func:`patch_failure` after cancelling the rest.
+    At most ``in_flight`` tasks (default :data:`~chaosynth.executors.IN_FLIGHT_PER_WORKER`
+    per worker) are submitted ahead of the one being consumed, so the tasks are
+    built lazily and memory stays bounded however many patches there are
+    (:func:`chaosynth.executors.bounded_map`).  A task that fails raises
+    :func:`patch_failure` (the patch of ``boxes[task.index]``) after
+    cancelling the rest.
     """
-    return _bounded_map(synthesize_patch, tasks, executor, in_flight,
-                        lambda index, exc: patch_failure(index, boxes[index], exc))
-
-
-def _chunk_pixels_default() -> int:
-    import inspect
-
-    from chaosynth.texture.estimate import estimate_pixel_maps
-
-    return int(inspect.signature(estimate_pixel_maps).parameters["chunk_pixels"].default)
+    return bounded_map(synthesize_patch, tasks, executor, in_flight=in_flight,
+                       label=lambda pos, task: task.index,
+                       fail=lambda index, exc: patch_failure(index, boxes[index], exc))
 
 
 def pixel_maps_streamed(frames: np.ndarray, *, options: dict, executor=None, chunk_pixels: int | None = None,
-                        in_flight: int | None = None):
-    """:func:`chaosynth.texture.estimate.estimate_pixel_maps`, with chunks built as they are submitted.
+                        in_flight: int | None = None) -> PixelMaps:
+    """:func:`chaosynth.texture.estimate.estimate_pixel_maps` (the one pixel-map pass), kept under this name.
 
-    Same chunks (so the same maps, bit for bit), but each chunk's float64
-    series is made only when its task is submitted and at most ``in_flight``
-    are alive, instead of the whole clip in float64 (8 bytes a sample) at once.
+    ``chunk_pixels=None`` is :data:`chaosynth.texture.estimate.CHUNK_PIXELS`.
     """
-    from chaosynth.texture.estimate import PixelEstimateTask, PixelMaps, estimate_chunk
-
-    t, h, w, c = frames.shape
-    flat = frames.reshape(t, h * w * c)
-    n = flat.shape[1]
-    step = _chunk_pixels_default() if chunk_pixels is None else int(chunk_pixels)
-    opts = dict(options)
-    tasks = (
-        PixelEstimateTask(i, flat[:, s : s + step].astype(np.float64), opts)
-        for i, s in enumerate(range(0, n, step))
-    )
-
-    def fail(index, exc):
-        a, b = index * step, min(n, (index + 1) * step)
-        y0, y1 = a // (w * c), (b - 1) // (w * c) + 1
-        return _chunk_failure(index, a, b, y0, y1, exc)
-
-    lags = np.empty(n, dtype=np.int64)
-    dims = np.empty(n, dtype=np.int64)
-    const = np.empty(n, dtype=bool)
-    for i, lg, dm, cs in _bounded_map(estimate_chunk, tasks, executor, in_flight, fail):
-        a = i * step
-        lags[a : a + lg.size], dims[a : a + lg.size], const[a : a + lg.size] = lg, dm, cs
-    shape = (h, w, c)
-    return PixelMaps(lags.reshape(shape), dims.reshape(shape), const.reshape(shape))
-
-
-def _chunk_failure(index: int, a: int, b: int, y0: int, y1: int, exc: BaseException) -> ChaosynthError:
-    where = f"lag/dimension estimate {index} (series {a}:{b}, image rows {y0}:{y1})"
-    if isinstance(exc, ChaosynthError):
-        try:
-            return type(exc)(f"{where}: {exc}")
-        except Exception:  # pragma: no cover
-            return PatchError(f"{where}: {exc}")
-    return PatchError(f"{where} failed: {_describe(exc)}")
+    return estimate_pixel_maps(frames, options=options, executor=executor,
+                               chunk_pixels=CHUNK_PIXELS if chunk_pixels is None else chunk_pixels,
+                               in_flight=in_flight)
 
 
 def _merge_hist(acc: list[int], h: list[int]) -> list[int]:
