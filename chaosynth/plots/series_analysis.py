@@ -1,4 +1,4 @@
-"""Diagnostic pictures (matplotlib, imported lazily, Agg backend, written atomically).
+"""The picture of ``chaosynth analyze SERIES --plot``: MI and dimension curves, a 3-D delay projection.
 
 Every figure has titled axes with units and a legend, so it reads without the code.
 """
@@ -7,22 +7,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from chaosynth.io.atomic import atomic_path
+from chaosynth.plots.backend import _plt, _save
 
-
-def _plt():
-    import matplotlib
-
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def _save(fig, path) -> None:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-    _plt().close(fig)
+__all__ = ["delay_points", "plot_series_analysis"]
 
 
 def delay_points(x1: np.ndarray, lag: int, n: int = 3) -> np.ndarray:
