@@ -3,6 +3,214 @@
 The numerical core (``chaosynth.embedding``, ``chaosynth.neighbours``,
 ``chaosynth.predict``) works on numpy arrays only; file formats live in
 ``chaosynth.io`` and ``chaosynth.mocap``; the command line in ``chaosynth.cli``.
+
+The names below are importable from ``chaosynth`` itself.  Each one is loaded
+from its home module on first use (PEP 562), so ``import chaosynth`` imports
+neither numpy nor any submodule.
+
+==========================  =====================================================
+pipelines                   :func:`synthesize_texture` (``chaosynth texture``;
+                            ``method="coherent"`` runs :func:`synthesize_coherent`,
+                            the coherent renderer), :func:`synthesize_motion`,
+                            :func:`synthesize_positions` (``chaosynth mocap``),
+                            :func:`make_predictor` and :class:`PredictParams`
+                            (``chaosynth series``: fit a model to a series,
+                            forecast it)
+evaluation                  :func:`evaluate_video`, :func:`evaluate_motion`,
+                            :func:`evaluate_series` (``chaosynth evaluate``)
+analysis                    :func:`estimate_embedding` (lag and dimension per
+                            channel), :func:`select_by_skill` (by held-out
+                            forecast skill) (``chaosynth analyze``)
+defaults                    :mod:`presets` (every default of every command)
+readers and writers         :func:`read_video`, :func:`write_video`,
+                            :func:`probe_video`, :func:`iter_video_frames`,
+                            :class:`VideoWriter`, :class:`Clip`;
+                            :func:`read_series`, :func:`write_series`;
+                            :func:`read_asf`, :func:`read_amc`, :func:`write_amc`,
+                            :func:`read_bvh`, :func:`write_bvh`,
+                            :func:`write_bvh_like`
+errors                      :class:`ChaosynthError` and its subclasses
+                            :class:`ParameterError` (a bad argument) and
+                            :class:`InputError` (a bad input file)
+==========================  =====================================================
+
+Examples
+--------
+>>> import chaosynth
+>>> chaosynth.presets.TEXTURE_PARAMS.method
+'coherent'
+>>> issubclass(chaosynth.InputError, chaosynth.ChaosynthError)
+True
+
+Motion capture (from the repository root, which holds ``samples/``): read a
+skeleton and a walk, continue it, write it as AMC and as BVH
+(:func:`read_asf`, :func:`read_amc`, :func:`synthesize_motion`,
+:func:`write_amc`, :func:`write_bvh`, :func:`read_bvh`, :func:`write_bvh_like`):
+
+>>> import tempfile
+>>> from pathlib import Path
+>>> import numpy as np
+>>> skeleton = chaosynth.read_asf("samples/07.asf")
+>>> walk = chaosynth.read_amc("samples/07_01.amc", skeleton)
+>>> walk.values.shape
+(316, 62)
+>>> values, stats = chaosynth.synthesize_motion(walk.values[:240], 300, skeleton=skeleton)
+>>> values.shape
+(300, 62)
+>>> tmp = tempfile.TemporaryDirectory()
+>>> out = Path(tmp.name)
+>>> chaosynth.write_amc(out / "walk.amc", walk.with_values(values, keep=240))
+>>> chaosynth.read_amc(out / "walk.amc", skeleton).n_frames
+300
+>>> chaosynth.write_bvh(out / "walk.bvh", skeleton, values, fps=walk.fps)
+>>> bvh = chaosynth.read_bvh(out / "walk.bvh")
+>>> bvh.motion.shape[0], round(1 / bvh.frame_time)
+(300, 120)
+>>> chaosynth.write_bvh_like(out / "short.bvh", bvh, bvh.motion[:100])
+>>> chaosynth.read_bvh(out / "short.bvh").motion.shape[0]
+100
+>>> tmp.cleanup()
+
+Joint trajectories (:func:`synthesize_positions`): two joints circling, one a
+metre above the other, continued from 240 to 300 frames:
+
+>>> t = np.arange(240) / 120.0
+>>> path = np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t), 0 * t], axis=1)
+>>> joints = np.stack([path, path + [0.0, 0.0, 1.0]], axis=1)
+>>> new, stats = chaosynth.synthesize_positions(joints, 300)
+>>> new.shape
+(300, 2, 3)
+>>> bool(np.allclose(new[:240], joints))
+True
+
+Series files (:func:`write_series`, :func:`read_series`): CSV with a header,
+NPY or whitespace text, by extension:
+
+>>> tmp = tempfile.TemporaryDirectory()
+>>> chaosynth.write_series(f"{tmp.name}/xy.csv", np.array([[0.0, 1.5], [2.0, -1.0]]), ["x", "y"])
+>>> series = chaosynth.read_series(f"{tmp.name}/xy.csv")
+>>> series.names, series.values.tolist()
+(['x', 'y'], [[0.0, 1.5], [2.0, -1.0]])
+>>> tmp.cleanup()
+
+The evaluation protocols (:func:`evaluate_series`, :func:`evaluate_video`,
+:func:`evaluate_motion`): every method on the same held-out split, a long
+synthesis and the paper's in-sample comparison:
+
+>>> from chaosynth import PredictParams
+>>> methods = {"last": PredictParams(method="last"), "kernel": PredictParams()}
+>>> wave = np.sin(2 * np.pi * np.arange(160) / 20.0)[:, None]
+>>> ev = chaosynth.evaluate_series(wave, methods)
+>>> ev.summary["train_frames"], ev.summary["test_frames"]
+(107, 53)
+>>> [ev.summary["heldout"][m]["valid_time"] for m in ("last", "kernel")]
+[1, 53]
+>>> tt = np.arange(40)[:, None, None, None]
+>>> xx = np.arange(16)[None, None, :, None]
+>>> clip = (127 + 100 * np.sin(2 * np.pi * (xx - 2 * tt) / 16)).astype(np.uint8).repeat(16, axis=1)
+>>> sorted(chaosynth.evaluate_video(clip, {"last": PredictParams(method="last")}).summary["heldout"]["last"])
+['mse', 'nrmse', 'psnr', 'seconds', 'ssim', 'valid_time']
+>>> ev = chaosynth.evaluate_motion(skeleton, walk.values[:240], {"last": PredictParams(method="last")})
+>>> ev.kind, ev.summary["frames"]
+('mocap', 240)
 """
 
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
 __version__ = "0.1.0"
+
+#: Every name of the namespace and the module it is read from (its stable import path).
+#: A name equal to the last part of its module's path is that module (``presets``).
+_EXPORTS: dict[str, str] = {
+    # pipelines
+    "synthesize_texture": "chaosynth.texture.pipeline",
+    "synthesize_coherent": "chaosynth.texture.coherent",
+    "synthesize_motion": "chaosynth.mocap.pipeline",
+    "synthesize_positions": "chaosynth.mocap.pipeline",
+    "make_predictor": "chaosynth.predict",
+    "PredictParams": "chaosynth.params",
+    # evaluation
+    "evaluate_video": "chaosynth.evaluate",
+    "evaluate_motion": "chaosynth.evaluate",
+    "evaluate_series": "chaosynth.evaluate",
+    # analysis
+    "estimate_embedding": "chaosynth.embedding",
+    "select_by_skill": "chaosynth.embedding.skill",
+    # defaults
+    "presets": "chaosynth.presets",
+    # readers and writers
+    "Clip": "chaosynth.io.video",
+    "VideoWriter": "chaosynth.io.video",
+    "read_video": "chaosynth.io.video",
+    "write_video": "chaosynth.io.video",
+    "probe_video": "chaosynth.io.video",
+    "iter_video_frames": "chaosynth.io.video",
+    "read_series": "chaosynth.io.series",
+    "write_series": "chaosynth.io.series",
+    "read_asf": "chaosynth.mocap.asf",
+    "read_amc": "chaosynth.mocap.amc",
+    "write_amc": "chaosynth.mocap.amc",
+    "read_bvh": "chaosynth.mocap.bvh",
+    "write_bvh": "chaosynth.mocap.bvh",
+    "write_bvh_like": "chaosynth.mocap.bvh",
+    # errors
+    "ChaosynthError": "chaosynth.errors",
+    "ParameterError": "chaosynth.errors",
+    "InputError": "chaosynth.errors",
+}
+
+__all__ = sorted(_EXPORTS)
+
+if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors; kept equal to _EXPORTS by a test
+    from chaosynth import presets as presets
+    from chaosynth.embedding import estimate_embedding as estimate_embedding
+    from chaosynth.embedding.skill import select_by_skill as select_by_skill
+    from chaosynth.errors import (
+        ChaosynthError as ChaosynthError,
+        InputError as InputError,
+        ParameterError as ParameterError,
+    )
+    from chaosynth.evaluate import (
+        evaluate_motion as evaluate_motion,
+        evaluate_series as evaluate_series,
+        evaluate_video as evaluate_video,
+    )
+    from chaosynth.io.series import read_series as read_series, write_series as write_series
+    from chaosynth.io.video import (
+        Clip as Clip,
+        VideoWriter as VideoWriter,
+        iter_video_frames as iter_video_frames,
+        probe_video as probe_video,
+        read_video as read_video,
+        write_video as write_video,
+    )
+    from chaosynth.mocap.amc import read_amc as read_amc, write_amc as write_amc
+    from chaosynth.mocap.asf import read_asf as read_asf
+    from chaosynth.mocap.bvh import read_bvh as read_bvh, write_bvh as write_bvh, write_bvh_like as write_bvh_like
+    from chaosynth.mocap.pipeline import (
+        synthesize_motion as synthesize_motion,
+        synthesize_positions as synthesize_positions,
+    )
+    from chaosynth.params import PredictParams as PredictParams
+    from chaosynth.predict import make_predictor as make_predictor
+    from chaosynth.texture.coherent import synthesize_coherent as synthesize_coherent
+    from chaosynth.texture.pipeline import synthesize_texture as synthesize_texture
+
+
+def __getattr__(name: str) -> Any:
+    """Import ``name``'s module on first access and keep the value here (PEP 562)."""
+    try:
+        module_name = _EXPORTS[name]
+    except KeyError:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    module = importlib.import_module(module_name)
+    value = module if module_name == f"{__name__}.{name}" else getattr(module, name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

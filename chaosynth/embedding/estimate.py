@@ -121,6 +121,16 @@ def estimate_embedding(
     Returns
     -------
     EmbeddingEstimate
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.embedding import estimate_embedding
+    >>> t = np.arange(400)
+    >>> x = np.stack([np.sin(2 * np.pi * t / 25), np.cos(2 * np.pi * t / 25)], axis=1)
+    >>> est = estimate_embedding(x)
+    >>> est.lags.tolist(), est.dims.tolist(), est.lag_rules.tolist()
+    ([4, 5], [1, 2], ['first-minimum', 'first-minimum'])
     """
     x = as_series(x, "x", min_length=8)
     t, c = x.shape

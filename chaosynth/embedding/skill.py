@@ -191,6 +191,19 @@ def select_by_skill(
     Returns
     -------
     SkillSelection
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.embedding.skill import select_by_skill
+    >>> x = np.sin(2 * np.pi * np.arange(400) / 25)[:, None]
+    >>> sel = select_by_skill(x)
+    >>> sel.base.lags.tolist(), sel.base.dims.tolist()  # mutual information + FNN
+    ([4], [1])
+    >>> sel.estimate.lags.tolist(), sel.estimate.dims.tolist()  # by held-out forecast error
+    ([5], [2])
+    >>> bool(sel.score <= sel.base_score)
+    True
     """
     from chaosynth.predict.kernel import KernelPredictor  # the predictor imports this package
 

@@ -214,6 +214,18 @@ def iter_video_frames(path, *, gray: bool = False, max_frames: int | None = None
     InputError
         Missing, unreadable, corrupt or truncated file, no frames, or frames of
         different sizes (raised when reached; earlier frames have been yielded).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from chaosynth.io.video import iter_video_frames, write_video
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> frames = np.random.default_rng(0).integers(0, 256, (5, 16, 24, 3), dtype=np.uint8)
+    >>> write_video(f"{tmp.name}/clip.mkv", frames, 25)
+    >>> [f.shape for f in iter_video_frames(f"{tmp.name}/clip.mkv", gray=True, max_frames=2)]
+    [(16, 24, 1), (16, 24, 1)]
+    >>> tmp.cleanup()
     """
     if max_frames is not None:
         max_frames = positive_int(max_frames, "max_frames")
@@ -260,6 +272,23 @@ def read_video(path, *, gray: bool = False, max_frames: int | None = None) -> Cl
         than the header announces), zero frames, frames of different sizes.
     ParameterError
         ``max_frames`` not a positive integer.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from chaosynth.io.video import read_video, write_video
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> frames = np.random.default_rng(0).integers(0, 256, (5, 16, 24, 3), dtype=np.uint8)
+    >>> write_video(f"{tmp.name}/clip.mkv", frames, 25)
+    >>> clip = read_video(f"{tmp.name}/clip.mkv")
+    >>> clip.frames.shape, clip.fps
+    ((5, 16, 24, 3), 25.0)
+    >>> bool(np.array_equal(clip.frames, frames))  # FFV1 is lossless
+    True
+    >>> read_video(f"{tmp.name}/clip.mkv", gray=True, max_frames=2).frames.shape
+    (2, 16, 24, 1)
+    >>> tmp.cleanup()
     """
     if max_frames is not None:
         max_frames = positive_int(max_frames, "max_frames")
@@ -319,6 +348,17 @@ def probe_video(path) -> VideoInfo:
     ------
     InputError
         Missing or unreadable file.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from chaosynth.io.video import probe_video, write_video
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_video(f"{tmp.name}/clip.avi", np.zeros((7, 16, 24), np.uint8), 12.5)
+    >>> probe_video(f"{tmp.name}/clip.avi")
+    VideoInfo(n_frames=7, height=16, width=24, channels=1, fps=12.5)
+    >>> tmp.cleanup()
     """
     src = _open_source(path)
     try:

@@ -66,6 +66,12 @@ def output_kind(path) -> str:
     ------
     ParameterError
         For an unsupported extension, so callers can check before any work.
+
+    Examples
+    --------
+    >>> from chaosynth.io.video import output_kind
+    >>> output_kind("out.mkv"), output_kind("out.mp4"), output_kind("frames/")
+    ('ffv1', 'h264', 'png')
     """
     return _output_kind(path)
 
@@ -169,6 +175,19 @@ class VideoWriter:
     ParameterError
         Unknown extension, bad ``fps``, ``shape`` or ``crf``; a frame of the wrong
         shape or with NaN; no frame written before closing.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from chaosynth.io.video import VideoWriter, read_video
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> with VideoWriter(f"{tmp.name}/ramp.avi", 25, (8, 8)) as writer:
+    ...     for level in range(0, 250, 50):
+    ...         writer.write(np.full((8, 8), level, np.uint8))
+    >>> writer.n_written, read_video(f"{tmp.name}/ramp.avi").frames[:, 0, 0, 0].tolist()
+    (5, [0, 50, 100, 150, 200])
+    >>> tmp.cleanup()
     """
 
     def __init__(self, path, fps, shape, *, crf: int = 18, preset: str = "medium"):
@@ -292,6 +311,23 @@ def write_video(path, frames, fps, *, crf: int = 18) -> None:
         Unknown extension, bad ``frames`` shape/dtype, ``fps`` or ``crf``.
     InputError
         The output cannot be created.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from chaosynth.io.video import read_video, write_video
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> frames = np.random.default_rng(0).integers(0, 256, (4, 16, 24, 3), dtype=np.uint8)
+    >>> write_video(f"{tmp.name}/clip.mkv", frames, 25)  # lossless
+    >>> bool(np.array_equal(read_video(f"{tmp.name}/clip.mkv").frames, frames))
+    True
+    >>> write_video(f"{tmp.name}/clip.mp4", frames, 25, crf=23)  # H.264, lossy
+    >>> write_video(f"{tmp.name}/frames/", frames, 25)  # a folder of PNGs, and the marker --force looks for
+    >>> sorted(p.name for p in Path(tmp.name, "frames").iterdir())
+    ['.chaosynth-output', 'frame_00000.png', 'frame_00001.png', 'frame_00002.png', 'frame_00003.png']
+    >>> tmp.cleanup()
     """
     kind_check = _output_kind(path)  # fail fast on the extension
     del kind_check

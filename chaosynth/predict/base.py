@@ -77,6 +77,17 @@ def make_predictor(name: str, **options) -> Predictor:
     ------
     ParameterError
         If ``name`` is unknown (the message lists the known names).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.predict import make_predictor
+    >>> t = np.arange(450)
+    >>> x = np.stack([np.sin(2 * np.pi * t / 25), np.cos(2 * np.pi * t / 25)], axis=1)
+    >>> model = make_predictor("kernel").fit(x[:400])
+    >>> future = model.forecast(50)
+    >>> future.shape, bool(np.abs(future - x[400:]).max() < 1e-6)
+    ((50, 2), True)
     """
     _load_builtin()
     try:

@@ -308,6 +308,21 @@ def synthesize_texture(
     Memory beyond the input: the uint8 result, a float32 band of about
     ``patch + stride`` rows of the new frames (:class:`StreamingStitcher`),
     and the tasks and results in flight.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.params import PredictParams
+    >>> from chaosynth.texture.pipeline import synthesize_texture
+    >>> t = np.arange(40)[:, None, None, None]
+    >>> x = np.arange(32)[None, None, :, None]
+    >>> clip = (127 + 100 * np.sin(2 * np.pi * (x - 2 * t) / 16)).astype(np.uint8).repeat(32, axis=1)
+    >>> new, stats = synthesize_texture(clip, 10)  # the coherent renderer, as ``chaosynth texture``
+    >>> new.shape, new.dtype
+    ((10, 32, 32, 1), dtype('uint8'))
+    >>> new, stats = synthesize_texture(clip[:, :16, :16], 10, params=PredictParams(method="kernel"))
+    >>> new.shape
+    (10, 16, 16, 1)
     """
     if params is None:
         from chaosynth import presets
