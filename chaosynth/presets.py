@@ -40,6 +40,7 @@ __all__ = [
     "TEXTURE_METHOD", "TEXTURE_MODEL", "TEXTURE_STANDARDIZE", "KERNEL_PATCH", "KERNEL_OVERLAP", "TEXTURE_MIN_FRAMES",
     "MOCAP_MODEL", "MOCAP_STANDARDIZE", "MOCAP_MODEL_OPTIONS", "MOCAP_DETREND", "MOCAP_MIN_FRAMES", "MOCAP_FPS",
     "SERIES_MODEL", "SERIES_MIN_LENGTH",
+    "EVAL_TRAIN_FRACTION", "EVAL_LENGTH",
     "TEXTURE_PARAMS", "MOCAP_PARAMS", "SERIES_PARAMS", "COHERENT_PARAMS",
     "COMMANDS", "command_defaults",
 ]  # fmt: skip
@@ -144,6 +145,15 @@ MOCAP_FPS = 120.0
 SERIES_MODEL: dict[str, Any] = dict(local_linear=True)
 #: Fewest samples a series needs to be embedded.
 SERIES_MIN_LENGTH = 8
+
+# --- evaluation ---------------------------------------------------------------------------------
+
+#: The held-out split of every held-out figure (``chaosynth evaluate`` for every kind of input, and
+#: ``mocap --held-out``): train on the first ``round(0.67 T)`` frames
+#: (:func:`chaosynth.evaluation.protocol.split_point`).
+EVAL_TRAIN_FRACTION = 0.67
+#: Length of ``evaluate``'s long synthesis as a multiple of the input.
+EVAL_LENGTH = 3.0
 
 # --- per command --------------------------------------------------------------------------------
 
