@@ -3,8 +3,9 @@
 Pure numpy on AMC values (plus the gait helpers of :mod:`chaosynth.mocap.gait`).
 
 Held-out accuracy (:func:`held_out_errors`)
-    Train on the first frames of a trial, forecast the rest from the last
-    training frame, and measure at fixed horizons (seconds):
+    Train on the first frames of a trial (by default the split of ``chaosynth
+    evaluate``, :func:`chaosynth.evaluation.protocol.split_point`), forecast the
+    rest from the last training frame, and measure at fixed horizons (seconds):
 
     * **joint-angle error**: mean over the moving bone rotation channels
       (root excluded; channels the encoding carries excluded) of the absolute
@@ -28,6 +29,7 @@ from dataclasses import replace
 import numpy as np
 
 from chaosynth.errors import ParameterError
+from chaosynth.evaluation.protocol import DEFAULT_TRAIN_FRACTION, split_point
 from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
@@ -42,7 +44,7 @@ from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
 from chaosynth.periodicity import autocorrelation_period
-from chaosynth.presets import MOCAP_FPS
+from chaosynth.presets import MOCAP_FPS, MOCAP_MIN_FRAMES
 
 __all__ = ["HORIZONS", "angle_channel_mask", "pose_errors", "held_out_errors", "limit_violation",
            "max_joint_jump", "long_synthesis_report", "LIMITS"]  # fmt: skip
@@ -106,9 +108,10 @@ def pose_errors(skeleton: Skeleton, truth, pred, *, channels=None) -> dict[str, 
     return {"angle_deg": ang, "position_cm": pos, "root_cm": root}
 
 
-def _held_out_frames(n: int, train_frames, horizons, fps) -> int:
+def _held_out_frames(n: int, train_frames, train_fraction) -> int:
+    """Training frames: ``train_frames`` as given, else the one held-out rule of chaosynth."""
     if train_frames is None:
-        train_frames = (2 * n) // 3
+        return split_point(n, train_fraction, min_train=MOCAP_MIN_FRAMES)
     train_frames = int(train_frames)
     if not 8 <= train_frames < n:
         raise ParameterError(f"train_frames: must be in 8..{n - 1}, got {train_frames}")
@@ -122,6 +125,7 @@ def held_out_errors(
     params: PredictParams,
     fps: float = MOCAP_FPS,
     train_frames: int | None = None,
+    train_fraction: float = DEFAULT_TRAIN_FRACTION,
     horizons=HORIZONS,
     clamp: bool = False,
     detrend=MOCAP_DETREND,
@@ -142,7 +146,11 @@ def held_out_errors(
     params : PredictParams
     fps : float
     train_frames : int, optional
-        Default ``2 T // 3``.
+        Training frames (e.g. ``T - 121`` to hold out 1 s at 120 fps).  Default:
+        :func:`chaosynth.evaluation.protocol.split_point` of ``train_fraction``,
+        the held-out split of ``chaosynth evaluate`` (``round(0.67 T)``).
+    train_fraction : float
+        Share of the frames trained on when ``train_frames`` is not given.
     horizons : sequence of float
         Seconds; a horizon beyond the held-out frames gives ``nan``.
     clamp : bool
@@ -165,7 +173,7 @@ def held_out_errors(
     """
     v = np.asarray(values, dtype=np.float64)
     n = len(v)
-    n_train = _held_out_frames(n, train_frames, horizons, fps)
+    n_train = _held_out_frames(n, train_frames, train_fraction)
     n_test = n - n_train
     hframes = [int(round(h * fps)) for h in horizons]
     truth = v[n_train:]

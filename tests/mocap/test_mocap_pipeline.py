@@ -151,8 +151,12 @@ def test_univariate_and_baselines_run(walk07):
 
 
 def test_held_out_multivariate_beats_zero_velocity(skel07, walk07):
+    from chaosynth.evaluation.protocol import DEFAULT_TRAIN_FRACTION, split_point
+
     h = held_out_errors(skel07, walk07.values, params=MOCAP_PARAMS, fps=walk07.fps)
-    assert h["train_frames"] == 210 and h["horizon_frames"] == [30, 60, 120]
+    # the split of ``chaosynth evaluate`` (one held-out rule): round(0.67 * 316) = 212
+    assert h["train_frames"] == split_point(316, DEFAULT_TRAIN_FRACTION) == 212
+    assert h["horizon_frames"] == [30, 60, 120]
     m, z = h["methods"]["multivariate"], h["methods"]["zero-velocity"]
     for key in ("angle_deg", "position_cm"):
         assert m[key][1] < z[key][1]  # 0.5 s
