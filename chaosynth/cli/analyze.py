@@ -7,13 +7,18 @@ from pathlib import Path
 import click
 
 from chaosynth import presets
+from chaosynth.cli.common import (
+    is_video,
+    load_for_model,
+    resolve_select,
+    select_option,
+    selection_line,
+    tune_kh_option,
+)
 from chaosynth.cli.options import emit_json, info, json_option, quiet_option
-from chaosynth.cli.series import resolve_select, select_option, selection_line, tune_kh_option
 from chaosynth.embedding import estimate_embedding
 from chaosynth.embedding.estimate import default_max_lag
 from chaosynth.errors import InputError
-
-VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
 
 
 @click.command("analyze")
@@ -42,7 +47,7 @@ def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, selec
         if Path(plot).suffix.lower() != ".png":
             raise InputError(f"--plot {plot}: must be a .png file")
     p = Path(input)
-    if p.suffix.lower() in VIDEO_SUFFIXES or p.is_dir():
+    if is_video(p):
         if select == "skill":
             raise InputError("--select skill is for series; a video's pixels use mutual information and FNN")
         from chaosynth.cli.analyze_video import analyze_video
@@ -50,8 +55,6 @@ def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, selec
         analyze_video(p, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, plot=plot, pixel=pixel,
                       gray=gray, quiet=quiet, as_json=as_json)
         return
-    from chaosynth.cli.series import load_for_model
-
     s, _ = load_for_model(input)
     x = s.values
     t = x.shape[0]

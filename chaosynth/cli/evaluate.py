@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from chaosynth import presets
+from chaosynth.cli.common import VIDEO_SUFFIXES, find_skeleton, input_kind, load_for_model  # noqa: F401
 from chaosynth.cli.options import (
     FPS,
     FiniteFloat,
@@ -22,18 +23,8 @@ from chaosynth.cli.options import (
 )
 from chaosynth.errors import InputError, ParameterError
 
-VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
 #: Methods in table order when --methods is not given (then any other registered one).
 METHOD_ORDER = ("coherent", "kernel", "lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar", "loop", "last", "video-texture")
-
-
-def input_kind(path: Path) -> str:
-    """``video``, ``mocap`` or ``series`` by extension (a folder is a PNG sequence)."""
-    if path.is_dir() or path.suffix.lower() in VIDEO_SUFFIXES:
-        return "video"
-    if path.suffix.lower() == ".amc":
-        return "mocap"
-    return "series"
 
 
 def parse_methods(value: str | None, kind: str = "video") -> list[str]:
@@ -114,9 +105,9 @@ class _Stages:
 @click.option("--methods", default=None,
               help="Comma list of methods (default: all: kernel, lds, lds-stable, lds-noisefree, lds-det, pca-ar, "
                    "loop, last, video-texture).")
-@click.option("--train-fraction", type=FiniteFloat(), default=0.67, show_default=True,
+@click.option("--train-fraction", type=FiniteFloat(), default=presets.EVAL_TRAIN_FRACTION, show_default=True,
               help="Held-out split: train on this share of the frames, predict the rest (strictly between 0 and 1).")
-@click.option("--length", type=FiniteFloat(), default=3.0, show_default=True,
+@click.option("--length", type=FiniteFloat(), default=presets.EVAL_LENGTH, show_default=True,
               help="Long synthesis length as a multiple of the input length (> 1).")
 @click.option("--report", type=click.Path(file_okay=False), default=None,
               help="Write a folder with report.html, PNG plots and side-by-side clips.")
@@ -252,15 +243,7 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
     from chaosynth.mocap.asf import read_asf
 
     input_file(inp)
-    if asf is not None:
-        skel_path = Path(asf)
-    else:
-        try:
-            from chaosynth.cli.mocap import find_skeleton
-        except ImportError:  # pragma: no cover - the mocap command not installed
-            skel_path = inp.with_suffix(".asf")
-        else:
-            skel_path = find_skeleton(inp)
+    skel_path = Path(asf) if asf is not None else find_skeleton(inp)
     input_file(skel_path)
     d = command_defaults(ctx, "mocap")
     extra = {"standardize": d["standardize"]} if "standardize" in d else {}
@@ -284,7 +267,6 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
 
 def _series(ctx, inp, names, train_fraction, length, max_frames, stages, keep, quiet):
     from chaosynth import evaluate as E
-    from chaosynth.cli.series import load_for_model
 
     d = command_defaults(ctx, "series")
     params = method_params(d, names)

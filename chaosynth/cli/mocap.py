@@ -9,6 +9,7 @@ from pathlib import Path
 import click
 
 from chaosynth import presets
+from chaosynth.cli.common import find_skeleton  # noqa: F401 - importable here as before
 from chaosynth.cli.options import (
     FPS,
     FiniteFloat,
@@ -29,20 +30,6 @@ MOCAP_STANDARDIZE = presets.MOCAP_STANDARDIZE
 
 
 from chaosynth.jsonsafe import jsonable as _plain  # noqa: E402
-
-
-def find_skeleton(amc: Path) -> Path:
-    """The ASF beside ``amc``: same stem (``walk.amc`` -> ``walk.asf``), or the CMU
-    subject prefix (``07_01.amc`` -> ``07.asf``)."""
-    tried = [amc.with_suffix(".asf")]
-    m = re.match(r"^(.+?)_[^_]+$", amc.stem)
-    if m:
-        tried.append(amc.with_name(m.group(1) + ".asf"))
-    for p in tried:
-        if p.is_file():
-            return p
-    names = " or ".join(p.name for p in tried)
-    raise InputError(f"{amc.name}: no skeleton found beside it (looked for {names}); pass --asf SKELETON.asf")
 
 
 def default_output(inp: Path, suffix: str) -> Path:
@@ -105,7 +92,7 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
                    "search.")
 @click.option("--scheduler", default=None,
               help="Run the synthesis as one task on a dask.distributed scheduler (address or 'local').")
-@click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on 2/3, predict the rest) to the summary.")
+@click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on the first 67% as evaluate does, predict the rest) to the summary.")
 @model_options(**presets.command_defaults("mocap"))
 @quiet_option
 @force_option

@@ -3,12 +3,18 @@
 from __future__ import annotations
 
 import time
-from pathlib import Path
 
 import click
 import numpy as np
 
 from chaosynth import presets
+from chaosynth.cli.common import (  # noqa: F401 - the shared helpers stay importable from here
+    load_for_model,
+    resolve_select,
+    select_option,
+    selection_line,
+    tune_kh_option,
+)
 from chaosynth.cli.options import (
     emit_json,
     force_option,
@@ -18,51 +24,18 @@ from chaosynth.cli.options import (
     predict_params,
     quiet_option,
 )
-from chaosynth.embedding.skill import SELECT_METHODS, SERIES_SELECT, SERIES_TUNE_KH
 from chaosynth.errors import InputError
 from chaosynth.io.atomic import check_output
-from chaosynth.io.series import read_series, write_series
+from chaosynth.io.series import write_series
 
 #: The series command's own model defaults (also used by ``analyze`` for its skill selection);
 #: they live in :data:`chaosynth.presets.SERIES_MODEL`.
 SERIES_MODEL = presets.SERIES_MODEL
 
-select_option = click.option(
-    "--select", type=click.Choice(SELECT_METHODS), default=None,
-    help=f"Lag and dimension by mutual information + FNN, or by held-out forecast skill near that choice "
-         f"(default: {SERIES_SELECT}, or mi-fnn when --lag/--dim are given).")
-tune_kh_option = click.option(
-    "--tune-kh/--no-tune-kh", default=SERIES_TUNE_KH, show_default=True,
-    help="With --select skill: also choose --neighbours and --bandwidth by skill (unless given).")
-
-
-def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) -> str:
-    """The explicit method, else skill unless lags/dims are fixed, the model is a baseline or the series too short."""
-    from chaosynth.embedding.skill import enough_samples
-
-    if select is not None:
-        return select
-    return "mi-fnn" if fixed or not kernel or not enough_samples(n_samples) else SERIES_SELECT
-
-
 def _given(name: str) -> bool:
     ctx = click.get_current_context(silent=True)
     # given on the command line, by the environment or by a --config file
     return ctx is not None and ctx.get_parameter_source(name) not in (None, click.core.ParameterSource.DEFAULT)
-
-
-def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH):
-    """Read a series file and check it can be modelled; errors name the file."""
-    s = read_series(path)
-    name = Path(path).name
-    t, c = s.values.shape
-    if t < min_length:
-        raise InputError(f"{name}: {t} row(s); at least {min_length} time steps are needed to embed a series")
-    rng = np.ptp(s.values, axis=0)
-    const = rng == 0
-    if const.all():
-        raise InputError(f"{name}: every channel is constant; there is no dynamics to model")
-    return s, [s.names[i] for i in np.flatnonzero(const)]
 
 
 @click.command("series")
@@ -130,12 +103,3 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     else:
         info(f"wrote {out} ({s.values.shape[0]} input + {steps} forecast rows) in {summary['seconds']} s", quiet)
 
-
-def selection_line(sel) -> str:
-    """One line: both choices and their held-out errors."""
-    def fmt(est):
-        return ", ".join(f"{int(l)}/{int(d)}" for l, d in zip(est.lags, est.dims))
-
-    return (f"lag/dim by MI+FNN {fmt(sel.base)} (held-out error {sel.base_score:.4g}); by skill {fmt(sel.estimate)}, "
-            f"N_n {sel.neighbours}, h {sel.bandwidth:g} (held-out error {sel.score:.4g}); "
-            f"{sel.n_origins} origins x {sel.horizon} steps in the last {sel.n_validation} samples")

@@ -1,0 +1,258 @@
+"""What ``chaosynth analyze`` computes on a video: delay and dimension of every pixel, one pixel's curves,
+a patch's attractor (pure: frames in, figures and plot inputs out).
+
+Frames larger than 128x128 pixels are analysed on a regular subset of pixels
+(every s-th row and column, s chosen so that at most 16,384 pixels remain);
+the summary says so.  Colour clips are analysed per channel; the maps show the
+median of a pixel's three channels.  The attractor fits the texture command's
+kernel model on one 25x25 patch around the chosen pixel (full resolution) and
+forecasts one clip length from the last frame.
+
+The command (:mod:`chaosynth.cli.analyze_video`) reads the clip, calls
+:func:`analyze_video`, prints the summary and draws the plot from the result.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+from chaosynth import presets
+from chaosynth.errors import InputError
+
+__all__ = ["MAX_PIXELS", "MIN_FRAMES", "PATCH", "VideoAnalysis", "analyze_video", "attractor", "hist_stats"]
+
+#: Most pixels analysed; larger frames are subsampled on a regular grid.
+MAX_PIXELS = 128 * 128
+#: Side of the attractor patch (the texture command's kernel patch).
+PATCH = presets.KERNEL_PATCH
+#: Fewest frames to estimate delays on.
+MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
+
+
+def hist_stats(values: np.ndarray) -> dict:
+    """Histogram (value -> count, nonzero counts only), min, median, max and mean of integer values."""
+    v = np.asarray(values, dtype=np.int64)
+    if v.size == 0:
+        return {"histogram": {}, "min": None, "median": None, "max": None, "mean": None}
+    counts = np.bincount(v)
+    return {
+        "histogram": {str(i): int(c) for i, c in enumerate(counts) if c},
+        "min": int(v.min()),
+        "median": float(np.median(v)),
+        "max": int(v.max()),
+        "mean": float(v.mean()),
+    }
+
+
+def attractor(frames: np.ndarray, row: int, col: int):
+    """Fit the texture kernel model on the 25x25 patch around (row, col); project rows and a forecast.
+
+    Returns
+    -------
+    view : AttractorView or None
+        The projection (:func:`chaosynth.plots_video.attractor_projection`), None if the model could not
+        be fitted.
+    meta : dict or tuple
+        JSON-ready description of the fit; the patch box ``(y0, y1, x0, x1)`` when ``view`` is None.
+    why : str or None
+        Why there is no view.
+    """
+    from chaosynth.errors import ChaosynthError
+    from chaosynth.plots_video import attractor_projection
+
+    t, h, w, c = frames.shape
+    ph, pw = min(PATCH, h), min(PATCH, w)
+    y0 = int(np.clip(row - ph // 2, 0, h - ph))
+    x0 = int(np.clip(col - pw // 2, 0, w - pw))
+    box = (y0, y0 + ph, x0, x0 + pw)
+    x = frames[:, y0 : y0 + ph, x0 : x0 + pw].reshape(t, -1).astype(np.float64)
+    params = replace(presets.TEXTURE_PARAMS, method="kernel")
+    try:
+        model = params.build().fit(x)
+        if getattr(model, "layout_", None) is None:
+            return None, box, "the patch is constant"
+        steps = t
+        model.forecast(steps)
+        traj = model.trajectory_
+        start = model.rows_[-1]
+        view = attractor_projection(model.rows_, traj, start, box, width=model.layout_.width)
+    except ChaosynthError as exc:
+        return None, box, str(exc)
+    meta = {"box": list(box), "embedding_width": int(model.layout_.width), "span": int(model.layout_.span),
+            "rows": int(model.rows_.shape[0]), "forecast_steps": int(steps),
+            "explained_variance": [float(e) for e in view.explained],
+            "neighbours": int(model.neighbours_), "bandwidth": float(model.bandwidth_)}  # fmt: skip
+    return view, meta, None
+
+
+@dataclass
+class VideoAnalysis:
+    """What :func:`analyze_video` returns.
+
+    Attributes
+    ----------
+    summary : dict
+        JSON-ready: input, frames, size, fps, what was analysed, lag and
+        dimension statistics, the chosen pixel's rules and curves, the
+        attractor fit (or None), ``plot`` (None; the caller fills it in).
+    estimate : EmbeddingEstimate
+        Per analysed channel (curves kept).
+    lag_map, dim_map : np.ndarray [shape=(h, w)] int
+        Median over colour channels of the analysed pixels' lag and dimension.
+    constant_map : np.ndarray [shape=(h, w)] bool
+        Pixels constant in every channel.
+    pixel : dict
+        ``row``, ``col`` (the analysed pixel), ``labels`` and ``channels``
+        (indices into the estimate) of the chosen pixel.
+    attractor : AttractorView or None
+    attractor_note : str or None
+        Why there is no attractor view when one was asked for.
+    note : str or None
+        The subsampling note.
+    """
+
+    summary: dict
+    estimate: object
+    lag_map: np.ndarray
+    dim_map: np.ndarray
+    constant_map: np.ndarray
+    pixel: dict
+    attractor: object = None
+    attractor_note: str | None = None
+    note: str | None = None
+
+
+def analyze_video(
+    frames: np.ndarray,
+    *,
+    source="clip",
+    fps: float | None = None,
+    max_lag: int | None = None,
+    max_dim: int = 10,
+    dim_method: str = "fnn",
+    pixel: tuple[int, int] | None = None,
+    with_attractor: bool = False,
+    on_stage: Callable[[str], None] | None = None,
+) -> VideoAnalysis:
+    """Delay and dimension of every (analysed) pixel of a clip, one pixel's curves and a patch's attractor.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)] uint8
+    source : str or Path
+        Named in the summary (``input``) and, by its file name, in errors.
+    fps : float, optional
+        Recorded in the summary.
+    max_lag : int, optional
+        Largest lag tried (default :func:`chaosynth.embedding.estimate.default_max_lag`).
+    max_dim : int
+    dim_method : {"fnn", "cao"}
+    pixel : (row, col), optional
+        The pixel whose curves are reported (default: the largest temporal
+        standard deviation); the nearest analysed pixel is used.
+    with_attractor : bool
+        Also fit the kernel model on the patch around the pixel (:func:`attractor`).
+    on_stage : callable, optional
+        ``on_stage(text)`` before the estimation.
+
+    Returns
+    -------
+    VideoAnalysis
+
+    Raises
+    ------
+    InputError
+        Too few frames, ``max_lag`` too large, no motion, or ``pixel`` outside the frame.
+    """
+    from chaosynth.embedding import estimate_embedding
+    from chaosynth.embedding.estimate import default_max_lag
+
+    name = Path(str(source)).name
+    t, h, w, c = frames.shape
+    if t < MIN_FRAMES:
+        raise InputError(f"{name}: {t} frame(s); at least {MIN_FRAMES} are needed to estimate delays")
+    ml = default_max_lag(t) if max_lag is None else int(max_lag)
+    if ml > t - 3:
+        raise InputError(f"{name}: --max-lag {ml} is too large for {t} frames (at most {t - 3})")
+    if not any(np.any(f != frames[0]) for f in frames[1:]):  # frame by frame: no clip-sized mask
+        raise InputError(f"{name}: every pixel is constant over the {t} frames; there is no motion to analyse")
+    stride = 1 if h * w <= MAX_PIXELS else int(math.ceil(math.sqrt(h * w / MAX_PIXELS)))
+    sub = frames[:, ::stride, ::stride]
+    hs, ws = sub.shape[1:3]
+    note = None
+    if stride > 1:
+        note = (f"{w}x{h} frames: analysed one pixel in {stride} along rows and columns ({ws}x{hs} = {hs * ws} of "
+                f"{h * w} pixels); "
+                f"the attractor patch is at full resolution")  # fmt: skip
+    if pixel is not None:
+        r, cc = pixel
+        if not (0 <= r < h and 0 <= cc < w):
+            raise InputError(f"--pixel {r},{cc}: outside the {h}x{w} (rows x columns) frame")
+    labels = ["grey"] if c == 1 else ["R", "G", "B"][:c]
+    if on_stage is not None:
+        on_stage(f"{name}: {t} frames {w}x{h}x{c}; estimating τ and d of {hs * ws * c} pixel series"
+                 + (f" ({note})" if note else ""))
+    x = sub.reshape(t, -1).astype(np.float64)
+    est = estimate_embedding(x, max_lag=ml, max_dim=max_dim, dim_method=dim_method, keep_curves=True)
+    lags = est.lags.reshape(hs, ws, c)
+    dims = est.dims.reshape(hs, ws, c)
+    const = est.constant.reshape(hs, ws, c)
+    active = ~est.constant
+
+    if pixel is not None:
+        row, col = int(pixel[0]), int(pixel[1])
+        chosen_by = "--pixel"
+    else:
+        sd = sub.astype(np.float64).std(axis=0).sum(axis=-1)
+        i, j = np.unravel_index(int(np.argmax(sd)), sd.shape)
+        row, col = int(i * stride), int(j * stride)
+        chosen_by = "largest temporal standard deviation"
+    si, sj = min(hs - 1, int(round(row / stride))), min(ws - 1, int(round(col / stride)))
+    arow, acol = si * stride, sj * stride  # the analysed pixel nearest to the one asked for
+    chans = [(si * ws + sj) * c + k for k in range(c)]
+
+    pix = {
+        "row": arow, "col": acol, "chosen_by": chosen_by,
+        **({"requested": [row, col]} if (row, col) != (arow, acol) else {}),
+        "channels": [
+            {"channel": lab, "lag": int(est.lags[k]), "dim": int(est.dims[k]), "lag_rule": str(est.lag_rules[k]),
+             "dim_rule": str(est.dim_rules[k]), "constant": bool(est.constant[k]),
+             "mi": None if est.mi is None else [float(v) for v in est.mi[k]],
+             "dim_curve": None if est.dim_curve is None else [float(v) for v in est.dim_curve[k]]}
+            for lab, k in zip(labels, chans)
+        ],
+    }  # fmt: skip
+
+    view = meta = why = None
+    if with_attractor:
+        view, meta, why = attractor(frames, arow, acol)
+        if view is None:
+            meta = None
+
+    summary = {
+        "input": str(source), "frames": t, "size": [h, w, c], "fps": fps,
+        "analysed": {"pixels": hs * ws, "channels": hs * ws * c, "stride": stride, "gray": c == 1, "note": note},
+        "max_lag": ml, "max_dim": max_dim, "dim_method": dim_method,
+        "lag": hist_stats(est.lags[active]), "dim": hist_stats(est.dims[active]),
+        "constant_channels": int(est.constant.sum()),
+        "lag_rules": {str(k): int(v) for k, v in zip(*np.unique(est.lag_rules[active].astype(str), return_counts=True))},
+        "pixel": pix,
+        "attractor": meta,
+        "plot": None,
+    }  # fmt: skip
+    return VideoAnalysis(
+        summary=summary,
+        estimate=est,
+        lag_map=np.median(lags, axis=-1).round().astype(int),
+        dim_map=np.median(dims, axis=-1).round().astype(int),
+        constant_map=const.all(axis=-1),
+        pixel={"row": arow, "col": acol, "labels": labels, "channels": chans},
+        attractor=view,
+        attractor_note=why,
+        note=note,
+    )
