@@ -1,5 +1,10 @@
-"""What ``chaosynth analyze`` computes on a video: delay and dimension of every pixel, one pixel's curves,
-a patch's attractor (pure: frames in, figures and plot inputs out).
+"""What ``chaosynth analyze`` computes (pure: arrays in, figures and plot inputs out).
+
+:func:`analyze_series`: lag and dimension of every channel of a series, with
+the rule that chose them, and optionally the choice by held-out forecast skill.
+
+:func:`analyze_video`: delay and dimension of every pixel, one pixel's curves,
+a patch's attractor.
 
 Frames larger than 128x128 pixels are analysed on a regular subset of pixels
 (every s-th row and column, s chosen so that at most 16,384 pixels remain);
@@ -8,8 +13,9 @@ median of a pixel's three channels.  The attractor fits the texture command's
 kernel model on one 25x25 patch around the chosen pixel (full resolution) and
 forecasts one clip length from the last frame.
 
-The command (:mod:`chaosynth.cli.analyze_video`) reads the clip, calls
-:func:`analyze_video`, prints the summary and draws the plot from the result.
+The command (:mod:`chaosynth.cli.analyze`, :mod:`chaosynth.cli.analyze_video`)
+reads the input, calls one of them, prints the summary and draws the plot from
+the result.
 """
 
 from __future__ import annotations
@@ -24,7 +30,8 @@ import numpy as np
 from chaosynth import presets
 from chaosynth.errors import InputError
 
-__all__ = ["MAX_PIXELS", "MIN_FRAMES", "PATCH", "VideoAnalysis", "analyze_video", "attractor", "hist_stats"]
+__all__ = ["MAX_PIXELS", "MIN_FRAMES", "PATCH", "SeriesAnalysis", "VideoAnalysis", "analyze_series", "analyze_video",
+           "attractor", "hist_stats"]  # fmt: skip
 
 #: Most pixels analysed; larger frames are subsampled on a regular grid.
 MAX_PIXELS = 128 * 128
@@ -32,6 +39,103 @@ MAX_PIXELS = 128 * 128
 PATCH = presets.KERNEL_PATCH
 #: Fewest frames to estimate delays on.
 MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
+
+
+@dataclass
+class SeriesAnalysis:
+    """What :func:`analyze_series` returns.
+
+    Attributes
+    ----------
+    summary : dict
+        JSON-ready: input, n_samples, max_lag, max_dim, dim_method, select,
+        ``channels`` (name, lag, dim, the rules, constant; ``skill_lag`` /
+        ``skill_dim`` with the skill selection), ``plot`` (None; the caller
+        fills it in) and with the skill selection ``selection``.
+    estimate : EmbeddingEstimate
+    selection : SkillSelection or None
+    """
+
+    summary: dict
+    estimate: object
+    selection: object = None
+
+
+def analyze_series(
+    values: np.ndarray,
+    *,
+    names=None,
+    source="series",
+    max_lag: int | None = None,
+    max_dim: int = 10,
+    dim_method: str = "fnn",
+    select: str = "mi-fnn",
+    tune_kh: bool = True,
+    on_stage: Callable[[str], None] | None = None,
+) -> SeriesAnalysis:
+    """Lag and dimension of every channel of a series ``(T, C)``, and optionally their choice by skill.
+
+    Parameters
+    ----------
+    values : np.ndarray [shape=(T, C)]
+    names : list of str, optional
+        Channel names (default ``c0``, ``c1``, ...).
+    source : str or Path
+        Named in the summary (``input``) and, by its file name, in errors.
+    max_lag : int, optional
+        Largest lag tried (default :func:`chaosynth.embedding.estimate.default_max_lag`).
+    max_dim : int
+    dim_method : {"fnn", "cao"}
+    select : {"mi-fnn", "skill"}
+        ``skill`` also runs :func:`chaosynth.embedding.skill.select_by_skill`
+        near the MI + FNN choice, with the series command's model
+        (:data:`chaosynth.presets.SERIES_PARAMS`).
+    tune_kh : bool
+        With ``skill``: also choose the neighbours and bandwidth.
+    on_stage : callable, optional
+        ``on_stage(text)`` before the skill selection.
+
+    Returns
+    -------
+    SeriesAnalysis
+
+    Raises
+    ------
+    InputError
+        ``max_lag`` too large for the series.
+    """
+    from chaosynth.embedding import estimate_embedding
+    from chaosynth.embedding.estimate import default_max_lag
+
+    x = np.asarray(values, dtype=np.float64)
+    if x.ndim == 1:
+        x = x[:, None]
+    t = x.shape[0]
+    names = [f"c{i}" for i in range(x.shape[1])] if names is None else list(names)
+    ml = default_max_lag(t) if max_lag is None else max_lag
+    if ml > t - 3:
+        raise InputError(f"{Path(str(source)).name}: --max-lag {ml} is too large for {t} samples (at most {t - 3})")
+    est = estimate_embedding(x, max_lag=ml, max_dim=max_dim, dim_method=dim_method)
+    sel = None
+    if select == "skill":
+        from chaosynth.embedding.skill import select_by_skill
+
+        if on_stage is not None:
+            on_stage("choosing lag and dimension by held-out forecast skill...")
+        opts = presets.SERIES_PARAMS.build().model_options()
+        sel = select_by_skill(x, estimate=est, tune_kh=tune_kh, max_dim=max_dim, model_options=opts)
+    chans = [
+        {"name": n, "lag": int(l), "dim": int(d), "lag_rule": lr, "dim_rule": dr, "constant": bool(c)}
+        for n, l, d, lr, dr, c in zip(names, est.lags, est.dims, est.lag_rules, est.dim_rules, est.constant)
+    ]
+    if sel is not None:
+        for ch, l, d in zip(chans, sel.estimate.lags, sel.estimate.dims):
+            ch["skill_lag"], ch["skill_dim"] = int(l), int(d)
+    summary = {"input": str(source), "n_samples": t, "max_lag": ml, "max_dim": max_dim,
+               "dim_method": dim_method, "select": select, "channels": chans, "plot": None}  # fmt: skip
+    if sel is not None:
+        summary["selection"] = sel.summary()
+    return SeriesAnalysis(summary, est, sel)
 
 
 def hist_stats(values: np.ndarray) -> dict:

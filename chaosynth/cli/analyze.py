@@ -6,7 +6,7 @@ from pathlib import Path
 
 import click
 
-from chaosynth import presets
+from chaosynth.analysis import analyze_series
 from chaosynth.cli.common import (
     is_video,
     load_for_model,
@@ -16,8 +16,6 @@ from chaosynth.cli.common import (
     tune_kh_option,
 )
 from chaosynth.cli.options import emit_json, info, json_option, quiet_option
-from chaosynth.embedding import estimate_embedding
-from chaosynth.embedding.estimate import default_max_lag
 from chaosynth.errors import InputError
 
 
@@ -56,36 +54,18 @@ def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, selec
                       gray=gray, quiet=quiet, as_json=as_json)
         return
     s, _ = load_for_model(input)
-    x = s.values
-    t = x.shape[0]
-    ml = default_max_lag(t) if max_lag is None else max_lag
-    if ml > t - 3:
-        raise InputError(f"{p.name}: --max-lag {ml} is too large for {t} samples (at most {t - 3})")
-    est = estimate_embedding(x, max_lag=ml, max_dim=max_dim, dim_method=dim_method)
-    select = resolve_select(select, fixed=False, n_samples=t)
-    sel = None
-    if select == "skill":
-        from chaosynth.embedding.skill import select_by_skill
-
-        info("choosing lag and dimension by held-out forecast skill...", quiet)
-        opts = presets.SERIES_PARAMS.build().model_options()
-        sel = select_by_skill(x, estimate=est, tune_kh=tune_kh, max_dim=max_dim, model_options=opts)
-    chans = [
-        {"name": n, "lag": int(l), "dim": int(d), "lag_rule": lr, "dim_rule": dr, "constant": bool(c)}
-        for n, l, d, lr, dr, c in zip(s.names, est.lags, est.dims, est.lag_rules, est.dim_rules, est.constant)
-    ]
-    if sel is not None:
-        for ch, l, d in zip(chans, sel.estimate.lags, sel.estimate.dims):
-            ch["skill_lag"], ch["skill_dim"] = int(l), int(d)
+    t = s.values.shape[0]
+    res = analyze_series(s.values, names=s.names, source=input, max_lag=max_lag, max_dim=max_dim,
+                         dim_method=dim_method, select=resolve_select(select, fixed=False, n_samples=t),
+                         tune_kh=tune_kh, on_stage=lambda m: info(m, quiet))
+    out, est, sel = res.summary, res.estimate, res.selection
+    chans = out["channels"]
     if plot is not None:
         from chaosynth.plots import plot_series_analysis
 
-        plot_series_analysis(plot, x, est, names=s.names)
+        plot_series_analysis(plot, s.values, est, names=s.names)
     if as_json:
-        out = {"input": str(input), "n_samples": t, "max_lag": ml, "max_dim": max_dim,
-               "dim_method": dim_method, "select": select, "channels": chans, "plot": plot}
-        if sel is not None:
-            out["selection"] = sel.summary()
+        out["plot"] = plot
         emit_json(out)
         return
     w = max(8, max(len(c["name"]) for c in chans))
