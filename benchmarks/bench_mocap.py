@@ -24,6 +24,7 @@ import numpy as np
 ROOT = Path(__file__).resolve().parents[1]
 SHARED = Path(os.environ.get("CHAOSYNTH_SHARED_DATA", ROOT.parent / "shared" / "data")) / "cmu-mocap-asf-amc"
 
+from chaosynth.evaluation.protocol import split_point  # noqa: E402
 from chaosynth.mocap.amc import read_amc  # noqa: E402
 from chaosynth.mocap.asf import read_asf  # noqa: E402
 from chaosynth.mocap.pipeline import (  # noqa: E402
@@ -61,7 +62,7 @@ def held_out_tables(data):
     print("excluded, taken *relative to the root joint* (world orientation, so heading errors count), cm.")
     print("Zero-velocity repeats the last training frame; univariate embeds each channel alone (paper's")
     print("comparison), otherwise with the same settings.\n")
-    for label, split in (("first two thirds (T·2/3)", lambda t: (2 * t) // 3),
+    for label, split in (("first 67 % (round(0.67 T), the split of `evaluate` and `mocap --held-out`)", split_point),
                          ("first T − 121 frames, so that 1 s is held out", lambda t: t - 121)):  # fmt: skip
         print(f"Training on the {label}:\n")
         print("| trial | train / test frames | method | angle 0.25 s | 0.5 s | 1 s | position 0.25 s | 0.5 s | 1 s |")
@@ -259,7 +260,7 @@ def tuning_table(data):
     print("### Settings\n")
     print("All walks at 10x, no clamping (the limits are a post-process), so the figures are about the model and")
     print("its clean-up (seam blending, spread matching, foot planting: on in every row unless said).")
-    print("Held-out: mean multivariate angle error at 0.25 / 0.5 s (train 2/3).  Failed checks: out of")
+    print("Held-out: mean multivariate angle error at 0.25 / 0.5 s (train on the first 67 %).  Failed checks: out of")
     print("4 walks x 2 lengths x 7 checks (limits excluded: unclamped).  Each row adds to the one above")
     print("until the defaults; the rest change one thing.\n")
     print("| settings | held-out angle 0.25 / 0.5 s | failed checks | std fail % | std ratio range | worst stride err | "
