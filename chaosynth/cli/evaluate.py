@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from chaosynth import presets
-from chaosynth.cli.common import VIDEO_SUFFIXES, find_skeleton, input_kind, load_for_model  # noqa: F401
+from chaosynth.cli.common import VIDEO_SUFFIXES, find_skeleton, input_kind, load_for_model  # noqa: F401 - VIDEO_SUFFIXES importable here as before
 from chaosynth.cli.options import (
     FPS,
     FiniteFloat,

@@ -9,7 +9,7 @@ from pathlib import Path
 import click
 
 from chaosynth import presets
-from chaosynth.cli.common import find_skeleton  # noqa: F401 - importable here as before
+from chaosynth.cli.common import find_skeleton
 from chaosynth.cli.options import (
     FPS,
     FiniteFloat,

@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from chaosynth import presets
-from chaosynth.cli.common import (  # noqa: F401 - the shared helpers stay importable from here
+from chaosynth.cli.common import (
     load_for_model,
     resolve_select,
     select_option,
@@ -31,6 +31,7 @@ from chaosynth.io.series import write_series
 #: The series command's own model defaults (also used by ``analyze`` for its skill selection);
 #: they live in :data:`chaosynth.presets.SERIES_MODEL`.
 SERIES_MODEL = presets.SERIES_MODEL
+
 
 def _given(name: str) -> bool:
     ctx = click.get_current_context(silent=True)

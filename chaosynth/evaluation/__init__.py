@@ -46,23 +46,22 @@ summary).
 
 from __future__ import annotations
 
-from chaosynth.evaluation import motion as _motion, series as _series, video as _video
-from chaosynth.evaluation.motion import evaluate_motion
-from chaosynth.evaluation.protocol import (
-    DEFAULT_LENGTH,
-    DEFAULT_TRAIN_FRACTION,
-    VALID_THRESHOLD,
-    Evaluation,
-    Progress,
-    check_fraction,
-    check_length,
-    in_sample_start,
-    run_protocols,
-    split_point,
-)
-from chaosynth.evaluation.series import evaluate_series
-from chaosynth.evaluation.table import COLUMN_NOTES, format_table, table
-from chaosynth.evaluation.video import APPEARANCE_MIN_SIDE, evaluate_video, prepare_frames
+import importlib
+
+#: Public name -> submodule; loaded on first use, so that ``chaosynth.evaluation.protocol`` (the split
+#: that :mod:`chaosynth.mocap.quality` uses) imports neither the metrics nor the pipelines.
+_EXPORTS = {
+    **dict.fromkeys(("DEFAULT_LENGTH", "DEFAULT_TRAIN_FRACTION", "VALID_THRESHOLD", "Evaluation", "Progress",
+                     "check_fraction", "check_length", "in_sample_start", "run_protocols", "split_point"),
+                    "protocol"),
+    **dict.fromkeys(("APPEARANCE_MIN_SIDE", "evaluate_video", "prepare_frames"), "video"),
+    "evaluate_motion": "motion",
+    "evaluate_series": "series",
+}  # fmt: skip
+_KINDS = {"video": "video", "mocap": "motion", "series": "series"}
+
+# Bound now (table.py is light): the function ``table`` must win over the submodule of the same name.
+from chaosynth.evaluation.table import COLUMN_NOTES, format_table, table  # noqa: E402
 
 __all__ = [
     "DEFAULT_LENGTH",
@@ -87,7 +86,18 @@ __all__ = [
     "run_protocols",
 ]
 
-#: Held-out horizons in frames ("all" = the whole remainder), per kind of input.
-HORIZONS = {"video": _video.HORIZONS, "mocap": _motion.HORIZONS, "series": _series.HORIZONS}
-#: Fewest training frames per kind (the embedding needs a few cycles).
-MIN_TRAIN = {"video": _video.MIN_TRAIN, "mocap": _motion.MIN_TRAIN, "series": _series.MIN_TRAIN}
+
+def __getattr__(name: str):
+    if name in ("HORIZONS", "MIN_TRAIN"):
+        # Held-out horizons in frames ("all" = the whole remainder) / fewest training frames, per kind of input.
+        value = {kind: getattr(importlib.import_module(f"{__name__}.{mod}"), name) for kind, mod in _KINDS.items()}
+    elif name in _EXPORTS:
+        value = getattr(importlib.import_module(f"{__name__}.{_EXPORTS[name]}"), name)
+    else:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -322,8 +322,8 @@ def _with_curves(ev: Evaluation, name: str, res: tuple) -> tuple:
     return entry, pred
 
 
-#: (summary section, progress label, Evaluation attribute) of the three protocols, in run order.
-SECTIONS = (("heldout", "held-out", "heldout"), ("long", "long", "long"), ("in_sample", "in-sample", "in_sample"))
+#: (summary section = Evaluation attribute, progress label) of the three protocols, in run order.
+SECTIONS = (("heldout", "held-out"), ("long", "long"), ("in_sample", "in-sample"))
 
 
 def run_protocols(
@@ -368,9 +368,9 @@ def run_protocols(
         "in_sample": lambda p, stage, name: in_sample(p, stage),
     }
     for name, p in methods.items():
-        for section, label, attr in SECTIONS:
+        for section, label in SECTIONS:
             call = partial(protocols[section], p, _stage(on_progress, f"{label} {name}"), name)
             out = _run(ev.summary, section, name, call)
             if keep_outputs and out is not None:
-                getattr(ev, attr)[name] = out
+                getattr(ev, section)[name] = out
     return ev

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import math
 
-from chaosynth import metrics as M
-
 __all__ = ["COLUMN_NOTES", "format_table", "table"]
 
 
@@ -15,6 +13,12 @@ def _fmt(x, spec: str = ".1f") -> str:
     if isinstance(x, float) and not math.isfinite(x):
         return "inf" if x > 0 else "-inf"
     return format(x, spec)
+
+
+def _ratio(a, b):
+    from chaosynth.metrics import _ratio
+
+    return _ratio(a, b)
 
 
 def _g(entry, *path):
@@ -53,7 +57,7 @@ def _columns(kind: str):
         def rel(key, src):
             def get(e):
                 a, b = _g(e["long"], key), _g(e["long"], src)
-                return "-" if a is None or b is None else _fmt(M._ratio(a, b), ".2f")
+                return "-" if a is None or b is None else _fmt(_ratio(a, b), ".2f")
             return get
 
         cols += [
