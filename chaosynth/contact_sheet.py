@@ -97,7 +97,8 @@ def contact_sheet(source, synth, *, max_side: int = MAX_SIDE) -> np.ndarray:
         if y.shape[1:] != s.shape[1:]:
             raise ParameterError(f"{what}: frame shape {y.shape[1:]} differs from the source's {s.shape[1:]}")
         full_at = lambda i, y=y: s[i] if i < len(s) else y[i - len(s)]  # noqa: E731
-        tiles = [(label, full_at(i)[None], np.array([i >= len(s)])) for i, label in contact_frames(len(s), len(y))]
+        tiles: list[tuple[str, np.ndarray, np.ndarray | None]] = [
+            (label, full_at(i)[None], np.array([i >= len(s)])) for i, label in contact_frames(len(s), len(y))]
         row = tile_clips(tiles, target=target, max_columns=len(tiles))[0]
         if name:
             head = np.full((LABEL_H, row.shape[1], 3), 255, np.uint8)

@@ -35,7 +35,7 @@ def pairwise_sq_dists(a: np.ndarray, b: np.ndarray | None = None) -> np.ndarray:
     bc = ac if same else b - centre
     an = np.einsum("ij,ij->i", ac, ac)
     bn = an if same else np.einsum("ij,ij->i", bc, bc)
-    d2 = an[:, None] + bn[None, :] - 2.0 * (ac @ bc.T)
+    d2: np.ndarray = an[:, None] + bn[None, :] - 2.0 * (ac @ bc.T)
     np.maximum(d2, 0.0, out=d2)
     if same:
         np.fill_diagonal(d2, 0.0)

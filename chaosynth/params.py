@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from chaosynth.presets import MODEL
 
@@ -53,11 +53,12 @@ class PredictParams:
         """A fresh, unfitted predictor for these settings."""
         from chaosynth.predict import make_predictor
 
+        opts: dict[str, Any]
         if self.method == "kernel":
             opts = self.kernel_options()
             opts.update(overrides)
             return make_predictor("kernel", **opts)
-        opts: dict = {}
+        opts = {}
         if self.method in ("lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar"):
             opts["n_components"] = self.n_components
         if self.method not in ("loop", "last"):

@@ -19,6 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.validation import as_series
@@ -37,7 +38,7 @@ class DelayLayout:
     lags: np.ndarray
     dims: np.ndarray
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         lags = np.atleast_1d(np.asarray(self.lags, dtype=np.int64))
         dims = np.atleast_1d(np.asarray(self.dims, dtype=np.int64))
         if lags.shape != dims.shape or lags.ndim != 1:
@@ -54,7 +55,8 @@ class DelayLayout:
     @property
     def spans(self) -> np.ndarray:
         """``tau_i (d_i - 1)`` per channel."""
-        return self.lags * (self.dims - 1)
+        spans: np.ndarray = self.lags * (self.dims - 1)
+        return spans
 
     @property
     def span(self) -> int:
@@ -133,7 +135,7 @@ def cap_layout(layout: DelayLayout, n_samples: int, *, min_rows: int | None = No
     return new, CapReport(max_span=cap, n_capped=int(over.sum()), original_span=layout.span)
 
 
-def embed(x, layout: DelayLayout) -> np.ndarray:
+def embed(x: ArrayLike, layout: DelayLayout) -> np.ndarray:
     """Delay matrix of a multivariate series.
 
     Parameters
@@ -158,12 +160,14 @@ def embed(x, layout: DelayLayout) -> np.ndarray:
             f"(lag x (dim - 1)); use smaller lags/dimensions or a longer input"
         )
     times = np.arange(s, t)[:, None] + layout.column_offset[None, :]
-    return x[times, layout.column_channel[None, :]]
+    rows: np.ndarray = x[times, layout.column_channel[None, :]]
+    return rows
 
 
 def state_at(history: np.ndarray, t: int, layout: DelayLayout) -> np.ndarray:
     """The embedding row of time ``t`` built from ``history [shape=(>t, C)]``."""
-    return history[t + layout.column_offset, layout.column_channel]
+    row: np.ndarray = history[t + layout.column_offset, layout.column_channel]
+    return row
 
 
 def reconstruct(rows: np.ndarray, layout: DelayLayout, *, head: np.ndarray | None = None,

@@ -5,6 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.embedding.fnn import (
     cao_curves,
@@ -51,7 +52,7 @@ def default_max_lag(n_samples: int) -> int:
     return int(max(2, min(100, n_samples // 4)))
 
 
-def _per_channel(value, c: int, name: str) -> np.ndarray | None:
+def _per_channel(value: ArrayLike | None, c: int, name: str) -> np.ndarray | None:
     if value is None:
         return None
     arr = np.atleast_1d(np.asarray(value, dtype=np.int64))
@@ -68,20 +69,21 @@ def constant_channels(x: np.ndarray, *, rtol: float = 1e-9) -> np.ndarray:
     """Channels whose range is negligible relative to the series' overall scale."""
     rng = x.max(axis=0) - x.min(axis=0)
     scale = max(float(np.abs(x).max()), 1.0)
-    return rng <= rtol * scale
+    constant: np.ndarray = rng <= rtol * scale
+    return constant
 
 
 def estimate_embedding(
-    x,
+    x: ArrayLike,
     *,
-    lags=None,
-    dims=None,
+    lags: ArrayLike | None = None,
+    dims: ArrayLike | None = None,
     max_lag: int | None = None,
     max_dim: int = 10,
     dim_method: str = "fnn",
     fnn_threshold: float = 0.05,
     cao_threshold: float = 0.1,
-    theiler=None,
+    theiler: ArrayLike | None = None,
     keep_curves: bool = True,
     fnn_max_ref: int | None = 128,
     flat_tol: float = 2.0,

@@ -18,9 +18,11 @@ below 1e-6 of the series' standard deviation count as zero.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.validation import as_series
@@ -54,7 +56,8 @@ class DimensionCurves:
     e2: np.ndarray | None = None
 
 
-def _check(x, lags, max_dim, theiler):
+def _check(x: ArrayLike, lags: ArrayLike, max_dim: int,
+           theiler: ArrayLike | None) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     x = np.asarray(x, dtype=np.float64)
     if x.ndim == 1:
         x = x[None, :]
@@ -77,30 +80,43 @@ def _check(x, lags, max_dim, theiler):
     return x, lags, max_dim, th
 
 
-def _stats(x, lag, d, pts, nn, dist, norm, scale, rtol, atol):
-    """FNN fraction and Cao terms at dimension d for reference points ``pts``."""
-    i = np.arange(pts) if np.isscalar(pts) else pts
+def _new_delta(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray) -> np.ndarray:
+    """``|x_{i+d tau} - x_{j+d tau}|`` for the reference points ``pts`` (a count or indices) and neighbours ``nn``."""
+    i = np.arange(pts) if isinstance(pts, (int, np.integer)) else pts
     new_i = x[:, d * lag + i]
     new_j = np.take_along_axis(x[:, d * lag :], nn, axis=1)
-    delta = np.abs(new_i - new_j)
-    if norm == "euclidean":
-        r2 = dist  # squared distance in d dims
-        # Resolution floor: distances below 1e-6 sigma are duplicates (float32
-        # distances and float64 samples disagree below that).
-        eps2 = (1e-6 * scale[:, None]) ** 2
-        false = (delta**2 > rtol**2 * (r2 + eps2)) | ((r2 + delta**2) > (atol * scale[:, None]) ** 2)
-        return false.mean(axis=1), None, None
-    # max norm (Cao)
+    delta: np.ndarray = np.abs(new_i - new_j)
+    return delta
+
+
+def _fnn_fraction(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray, dist: np.ndarray,
+                  scale: np.ndarray, rtol: float, atol: float) -> np.ndarray:
+    """FNN fraction at dimension d for reference points ``pts``; ``dist`` squared distances in d dims."""
+    delta = _new_delta(x, lag, d, pts, nn)
+    r2 = dist  # squared distance in d dims
+    # Resolution floor: distances below 1e-6 sigma are duplicates (float32
+    # distances and float64 samples disagree below that).
+    eps2 = (1e-6 * scale[:, None]) ** 2
+    false = (delta**2 > rtol**2 * (r2 + eps2)) | ((r2 + delta**2) > (atol * scale[:, None]) ** 2)
+    frac: np.ndarray = false.mean(axis=1)
+    return frac
+
+
+def _cao_terms(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray,
+               dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Cao's E(d) and E*(d) for reference points ``pts``; ``dist`` max-norm distances in d dims."""
+    delta = _new_delta(x, lag, d, pts, nn)
     with np.errstate(divide="ignore", invalid="ignore"):
         a = np.maximum(dist, delta) / dist
     ok = dist > 0
     e = np.where(ok, a, 0.0).sum(axis=1) / np.maximum(ok.sum(axis=1), 1)
-    estar = delta.mean(axis=1)
+    estar: np.ndarray = delta.mean(axis=1)
     e = np.where(ok.any(axis=1), e, np.nan)
-    return None, e, estar
+    return e, estar
 
 
-def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref=None):
+def _sweep_dense(x: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float, atol: float,
+                 stop_below: float | None, max_ref: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Incremental all-pairs sweep for a block of series sharing ``lag``.
 
     The d-dimensional distance is ``D_d[i, j] = D_{d-1}[i, j] + (x_{i+(d-1) tau} -
@@ -135,8 +151,12 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
         return _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scale, out_a, out_b)
 
     def pair_terms(shift: int, rr: np.ndarray, m: int) -> np.ndarray:
-        tv = xf[:, rr + shift, None] - xf[:, None, shift : shift + m]
-        return np.square(tv, out=tv) if norm == "euclidean" else np.abs(tv, out=tv)
+        tv: np.ndarray = xf[:, rr + shift, None] - xf[:, None, shift : shift + m]
+        if norm == "euclidean":
+            np.square(tv, out=tv)
+        else:
+            np.abs(tv, out=tv)
+        return tv
 
     alive = np.arange(n)
     dist = pair_terms(0, ref, m0).copy()
@@ -164,20 +184,23 @@ def _sweep_dense(x, lag, max_dim, theiler, norm, rtol, atol, stop_below, max_ref
         if not np.isfinite(nd).all():
             break  # some point has no admissible neighbour: too short for d
         xa = x[alive]
-        frac, ed, estar = _stats(xa, lag, d, q, nn, nd, norm, scale[alive], rtol, atol)
         if norm == "euclidean":
+            frac = _fnn_fraction(xa, lag, d, q, nn, nd, scale[alive], rtol, atol)
             out_a[alive, d - 1] = frac
             if stop_below is not None:
                 keep = ~(frac < stop_below)
                 if not keep.all():
                     alive, dist, xf = alive[keep], dist[keep], xf[keep]
         else:
+            ed, estar = _cao_terms(xa, lag, d, q, nn, nd)
             out_a[alive, d - 1] = ed
             out_b[alive, d - 1] = estar
     return out_a, out_b
 
 
-def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scale, out_a, out_b):
+def _sweep_full(x: np.ndarray, xf: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float,
+                atol: float, stop_below: float | None, scale: np.ndarray, out_a: np.ndarray,
+                out_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_sweep_dense` when every point is a reference, on flat shifted tables.
 
     The pair terms ``e[i, j]`` of all T samples are stored row-major with row
@@ -230,9 +253,9 @@ def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scal
         if done.all():
             break
         xa = x[alive]
-        with np.errstate(invalid="ignore"):
-            frac, ed, estar = _stats(xa, lag, d, m, nn, nd, norm, scale[alive], rtol, atol)
         if norm == "euclidean":
+            with np.errstate(invalid="ignore"):
+                frac = _fnn_fraction(xa, lag, d, m, nn, nd, scale[alive], rtol, atol)
             out_a[alive[~done], d - 1] = frac[~done]
             if stop_below is not None:
                 stop = (frac < stop_below) | done
@@ -243,6 +266,8 @@ def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scal
                 else:
                     done = stop  # still computed (cheaper than copying the tables), not stored
         else:
+            with np.errstate(invalid="ignore"):
+                ed, estar = _cao_terms(xa, lag, d, m, nn, nd)
             out_a[alive[~done], d - 1] = ed[~done]
             out_b[alive[~done], d - 1] = estar[~done]
     return out_a, out_b
@@ -255,7 +280,8 @@ def _sweep_full(x, xf, lag, max_dim, theiler, norm, rtol, atol, stop_below, scal
 TREE_MAX_REF = 100_000
 
 
-def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers=1):
+def _sweep_tree(x1: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float, atol: float,
+                stop_below: float | None, workers: int = 1) -> tuple[np.ndarray, np.ndarray]:
     """kd-tree sweep for one long series."""
     from scipy.spatial import cKDTree  # imported here: 0.3 s of start-up for every other caller
     t = x1.size
@@ -300,18 +326,21 @@ def _sweep_tree(x1, lag, max_dim, theiler, norm, rtol, atol, stop_below, workers
             nn_r = np.where(valid, nn_r, 0)
         dist = nd_r**2 if norm == "euclidean" else nd_r
         pts_arg = m if ref_all is None else ref
-        frac, e, estar = _stats(x1[None, :], lag, d, pts_arg, nn_r[None, :], dist[None, :], norm, scale, rtol, atol)
         if norm == "euclidean":
+            frac = _fnn_fraction(x1[None, :], lag, d, pts_arg, nn_r[None, :], dist[None, :], scale, rtol, atol)
             out_a[d - 1] = frac[0]
             if stop_below is not None and frac[0] < stop_below:
                 break
         else:
+            e, estar = _cao_terms(x1[None, :], lag, d, pts_arg, nn_r[None, :], dist[None, :])
             out_a[d - 1] = e[0]
             out_b[d - 1] = estar[0]
     return out_a, out_b
 
 
-def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit, max_ref=None):
+def _run(x: ArrayLike, lags: ArrayLike, max_dim: int, theiler: ArrayLike | None, norm: str, rtol: float,
+         atol: float, stop_below: float | None, dense_limit: int,
+         max_ref: int | None = None) -> tuple[np.ndarray, np.ndarray]:
     x, lags, max_dim, th = _check(x, lags, max_dim, theiler)
     n, t = x.shape
     out_a = np.full((n, max_dim), np.nan)
@@ -332,13 +361,13 @@ def _run(x, lags, max_dim, theiler, norm, rtol, atol, stop_below, dense_limit, m
 
 
 def false_nearest_neighbours(
-    x,
-    lags,
+    x: ArrayLike,
+    lags: ArrayLike,
     max_dim: int = 10,
     *,
     rtol: float = 10.0,
     atol: float = 2.0,
-    theiler=None,
+    theiler: ArrayLike | None = None,
     stop_below: float | None = None,
     dense_limit: int = 1500,
     max_ref: int | None = None,
@@ -387,7 +416,8 @@ def false_nearest_neighbours(
     return frac
 
 
-def cao_curves(x, lags, max_dim: int = 10, *, theiler=None, dense_limit: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+def cao_curves(x: ArrayLike, lags: ArrayLike, max_dim: int = 10, *, theiler: ArrayLike | None = None,
+               dense_limit: int = 1500) -> tuple[np.ndarray, np.ndarray]:
     """Cao's E1(d) and E2(d) for d = 1..max_dim - 1 (max norm).
 
     Returns
@@ -411,7 +441,8 @@ class DimChoice:
     rules: np.ndarray
 
 
-def _choose(curve, accept, best, names, constant) -> DimChoice:
+def _choose(curve: np.ndarray, accept: np.ndarray, best: Callable[..., np.ndarray], names: tuple[str, str],
+            constant: ArrayLike | None) -> DimChoice:
     """First accepted d per series, else the best d by ``best``; too-short / constant rules."""
     n = curve.shape[0]
     dims = np.ones(n, dtype=np.int64)
@@ -431,7 +462,7 @@ def _choose(curve, accept, best, names, constant) -> DimChoice:
     return DimChoice(dims=dims, rules=rules.astype(str))
 
 
-def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant=None) -> DimChoice:
+def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant: ArrayLike | None = None) -> DimChoice:
     """First d whose false fraction is below ``threshold`` (``fnn-threshold``).
 
     When no d reaches it, the d of the smallest fraction (``fnn-minimum``); a
@@ -441,7 +472,7 @@ def choose_dim_fnn(fnn: np.ndarray, *, threshold: float = 0.05, constant=None) -
     return _choose(fnn, fnn < threshold, np.nanargmin, ("fnn-threshold", "fnn-minimum"), constant)
 
 
-def choose_dim_cao(e1: np.ndarray, *, threshold: float = 0.1, constant=None) -> DimChoice:
+def choose_dim_cao(e1: np.ndarray, *, threshold: float = 0.1, constant: ArrayLike | None = None) -> DimChoice:
     """First d with ``E1(d) >= 1 - threshold`` (``cao-saturation``).
 
     Otherwise the d of the largest E1 (``cao-maximum``); constant series 1.

@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.validation import as_series
@@ -29,7 +30,7 @@ def default_bins(n_samples: int) -> int:
     return int(np.clip(np.sqrt(n_samples / 4.0), 4, 16))
 
 
-def _as_batch(x, name: str) -> np.ndarray:
+def _as_batch(x: ArrayLike, name: str) -> np.ndarray:
     arr = np.asarray(x, dtype=np.float64) if not isinstance(x, np.ndarray) else x
     if arr.ndim == 1:
         arr = arr[None, :]
@@ -56,7 +57,7 @@ def quantize(x: np.ndarray, bins: int) -> tuple[np.ndarray, np.ndarray]:
     return q, constant
 
 
-def delayed_mutual_information(x, max_lag: int, *, bins: int | None = None) -> np.ndarray:
+def delayed_mutual_information(x: ArrayLike, max_lag: int, *, bins: int | None = None) -> np.ndarray:
     """Mutual information between ``x_t`` and ``x_{t+lag}`` for lags ``0..max_lag``.
 
     Parameters
@@ -128,7 +129,7 @@ def noise_sd(n_samples: int, bins: int) -> float:
     nats: differences between lags smaller than a few of these are not resolved
     by the estimator.
     """
-    return (bins - 1) / (np.sqrt(2.0) * n_samples)
+    return float((bins - 1) / (np.sqrt(2.0) * n_samples))
 
 
 def choose_lag(

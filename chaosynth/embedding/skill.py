@@ -26,9 +26,12 @@ mostly chaos.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import Any, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.embedding.estimate import EmbeddingEstimate, estimate_embedding
 from chaosynth.errors import ParameterError
@@ -93,9 +96,9 @@ class SkillSelection:
     horizon: int
     n_origins: int
     n_validation: int
-    table: tuple = field(default=(), repr=False)
+    table: tuple[Candidate, ...] = field(default=(), repr=False)
 
-    def summary(self) -> dict:
+    def summary(self) -> dict[str, Any]:
         """JSON-ready description: both choices and their scores."""
         return {
             "method": "skill",
@@ -122,9 +125,10 @@ def default_horizon(base: EmbeddingEstimate) -> int:
     return int(np.clip(window, 10, 50))
 
 
-def _candidates(base: EmbeddingEstimate, lag_factors, dim_offsets, max_dim: int):
+def _candidates(base: EmbeddingEstimate, lag_factors: Sequence[float], dim_offsets: Sequence[int],
+                max_dim: int) -> list[tuple[tuple[int, ...], tuple[int, ...]]]:
     active = ~base.constant
-    seen = set()
+    seen: set[tuple[tuple[int, ...], tuple[int, ...]]] = set()
     out = []
     for f in (1.0, *lag_factors):
         lags = np.where(active, np.maximum(1, np.round(base.lags * f)).astype(np.int64), base.lags)
@@ -137,7 +141,13 @@ def _candidates(base: EmbeddingEstimate, lag_factors, dim_offsets, max_dim: int)
     return out
 
 
-def forecast_score(model, x: np.ndarray, origins: np.ndarray, horizon: int, sd: np.ndarray, active: np.ndarray) -> float:
+class HistoryForecaster(Protocol):
+    """What :func:`forecast_score` needs of a model (the kernel model has it)."""
+
+    def forecast_from(self, history: np.ndarray, steps: int) -> np.ndarray: ...
+
+
+def forecast_score(model: HistoryForecaster, x: np.ndarray, origins: np.ndarray, horizon: int, sd: np.ndarray, active: np.ndarray) -> float:
     """Normalised RMS error of iterated forecasts of ``horizon`` steps from each origin."""
     sq = np.zeros(horizon)
     for o in origins:
@@ -148,20 +158,20 @@ def forecast_score(model, x: np.ndarray, origins: np.ndarray, horizon: int, sd: 
 
 
 def select_by_skill(
-    x,
+    x: ArrayLike,
     *,
     estimate: EmbeddingEstimate | None = None,
     validation: float = 0.2,
     horizon: int | None = None,
     n_origins: int = 40,
-    lag_factors=LAG_FACTORS,
-    dim_offsets=DIM_OFFSETS,
+    lag_factors: Sequence[float] = LAG_FACTORS,
+    dim_offsets: Sequence[int] = DIM_OFFSETS,
     tune_kh: bool = False,
     max_lag: int | None = None,
     max_dim: int = 10,
     dim_method: str = "fnn",
     fnn_threshold: float = 0.05,
-    model_options: dict | None = None,
+    model_options: dict[str, Any] | None = None,
 ) -> SkillSelection:
     """Choose lags and dimensions (and optionally N_n, h) by held-out forecast error.
 
@@ -203,8 +213,8 @@ def select_by_skill(
     if n_origins < 1:
         raise ParameterError(f"n_origins: must be >= 1, got {n_origins}")
     opts = dict(model_options or {})
-    for k in ("lags", "dims", "estimate"):
-        opts.pop(k, None)
+    for key in ("lags", "dims", "estimate"):
+        opts.pop(key, None)
     base = estimate if estimate is not None else estimate_embedding(
         x, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, fnn_threshold=fnn_threshold, keep_curves=False)
     active = ~base.constant
@@ -229,7 +239,7 @@ def select_by_skill(
     h0 = float(opts.get("bandwidth", 0.5))
     fit_part = x[:t_fit]
 
-    def score(lags, dims, k, bw):
+    def score(lags: Sequence[int], dims: Sequence[int], k: int, bw: float) -> float:
         est = replace(base, lags=np.asarray(lags, dtype=np.int64), dims=np.asarray(dims, dtype=np.int64))
         try:
             model = KernelPredictor(**{**opts, "neighbours": k, "bandwidth": bw}, estimate=est).fit(fit_part)
@@ -238,8 +248,8 @@ def select_by_skill(
         return forecast_score(model, x, origins, h, sd, active)
 
     table = []
-    for lags, dims in _candidates(base, lag_factors, dim_offsets, max_dim):
-        table.append(Candidate(lags, dims, k0, h0, score(lags, dims, k0, h0)))
+    for cand_lags, cand_dims in _candidates(base, lag_factors, dim_offsets, max_dim):
+        table.append(Candidate(cand_lags, cand_dims, k0, h0, score(cand_lags, cand_dims, k0, h0)))
     base_score = table[0].score
     best = min(table, key=lambda cand: cand.score)  # first of equals: the base wins ties
     if tune_kh:

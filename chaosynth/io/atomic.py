@@ -27,7 +27,7 @@ import shutil
 import stat
 import tempfile
 from pathlib import Path
-from typing import Iterable, Iterator
+from typing import Any, Callable, Iterable, Iterator, Literal
 
 from chaosynth.errors import InputError
 
@@ -204,10 +204,10 @@ def _replace_problem(target: Path, directory: bool) -> str | None:
 
 _AT_FDCWD = -100
 _RENAME_NOREPLACE = 1
-_renameat2_fn = None
+_renameat2_fn: Callable[..., Any] | Literal[False] | None = None  # None: not looked up yet; False: absent
 
 
-def _renameat2():
+def _renameat2() -> Callable[..., Any] | None:
     global _renameat2_fn
     if _renameat2_fn is None:
         try:

@@ -145,8 +145,10 @@ def read_series(path) -> Series:
             start += 1
         body = [ln for ln in lines[start:] if not ln.lstrip().startswith("#")]
         is_csv = p.suffix.lower() == ".csv"
-        s = _parse_fast(body, is_csv) if not (is_csv and '"' in text) else None
-        if s is None:  # the exact parser, which also names the line of any problem
+        fast = _parse_fast(body, is_csv) if not (is_csv and '"' in text) else None
+        if fast is not None:
+            s = fast
+        else:  # the exact parser, which also names the line of any problem
             if is_csv:
                 rows = list(csv.reader(io.StringIO("\n".join(body))))
             else:

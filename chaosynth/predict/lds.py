@@ -26,6 +26,7 @@ Registered names
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
@@ -70,7 +71,8 @@ def clip_spectral_radius(a: np.ndarray, max_radius: float = 0.999) -> np.ndarray
         i += size
     if not changed:
         return a.copy()
-    return z @ tm @ z.T
+    clipped: np.ndarray = z @ tm @ z.T
+    return clipped
 
 
 @register("lds")
@@ -113,7 +115,7 @@ class LDSPredictor:
     name = "lds"
 
     def __init__(self, n_components: int = 20, noise: bool = True, seed: int = 0,
-                 stable: bool = False, max_radius: float = 0.999):
+                 stable: bool = False, max_radius: float = 0.999) -> None:
         self.n_components = positive_int(n_components, "n_components")
         self.noise = check_bool(noise, "noise")
         self.seed = check_seed(seed)
@@ -132,7 +134,7 @@ class LDSPredictor:
         self.Q: np.ndarray | None = None
         self.B: np.ndarray | None = None
 
-    def fit(self, x) -> LDSPredictor:
+    def fit(self, x: ArrayLike) -> LDSPredictor:
         """Identify (mean, C_obs, A, Q, B) from ``x [shape=(T, C)]``, T >= 2."""
         x = as_series(x, "x", min_length=2)
         basis = pca_basis(x, self.n_components)
@@ -164,6 +166,7 @@ class LDSPredictor:
         last frame), so row 0 is ``C_obs^T (A s[start] + B v[0]) + mean``.
         """
         require_fitted(self, "basis")
+        assert self.basis is not None and self.A is not None and self.B is not None  # for mypy: fitted
         steps = check_steps(steps)
         start = check_start(start, self.basis.states.shape[0])
         n = self.basis.n_components
@@ -186,7 +189,7 @@ class StableLDSPredictor(LDSPredictor):
     name = "lds-stable"
 
     def __init__(self, n_components: int = 20, noise: bool = True, seed: int = 0,
-                 stable: bool = True, max_radius: float = 0.999):
+                 stable: bool = True, max_radius: float = 0.999) -> None:
         super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable,
                          max_radius=max_radius)
 
@@ -198,7 +201,7 @@ class NoiseFreeLDSPredictor(LDSPredictor):
     name = "lds-noisefree"
 
     def __init__(self, n_components: int = 20, noise: bool = False, seed: int = 0,
-                 stable: bool = False, max_radius: float = 0.999):
+                 stable: bool = False, max_radius: float = 0.999) -> None:
         super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable,
                          max_radius=max_radius)
 

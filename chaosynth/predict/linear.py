@@ -16,6 +16,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
@@ -56,7 +57,8 @@ class PCABasis:
 
     def reconstruct(self, states: np.ndarray) -> np.ndarray:
         """Map scores ``[shape=(k, n)]`` back to frames ``[shape=(k, C)]``."""
-        return states @ self.components + self.mean
+        frames: np.ndarray = states @ self.components + self.mean
+        return frames
 
 
 def pca_basis(x: np.ndarray, n_components: int) -> PCABasis:
@@ -164,7 +166,7 @@ class PCAARPredictor:
     name = "pca-ar"
 
     def __init__(self, n_components: int = 20, order: int = 2, seed: int = 0, noise: bool = True,
-                 method: str = "ls"):
+                 method: str = "ls") -> None:
         self.n_components = positive_int(n_components, "n_components")
         self.order = positive_int(order, "order")
         self.seed = check_seed(seed)
@@ -176,7 +178,7 @@ class PCAARPredictor:
         self.coefficients: np.ndarray | None = None
         self.noise_std: np.ndarray | None = None
 
-    def fit(self, x) -> PCAARPredictor:
+    def fit(self, x: ArrayLike) -> PCAARPredictor:
         """Fit the PCA and the per-component AR models on ``x [shape=(T, C)]``."""
         x = as_series(x, "x", min_length=2)
         if x.shape[0] < 2 * self.order + 1:
@@ -199,6 +201,7 @@ class PCAARPredictor:
         as the component means, i.e. zero scores.
         """
         require_fitted(self, "basis")
+        assert self.basis is not None and self.noise_std is not None  # for mypy: fitted
         basis = self.basis
         steps = check_steps(steps)
         start = check_start(start, basis.states.shape[0])

@@ -9,6 +9,7 @@ frame ``start`` (zero-velocity forecast).
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.predict.base import check_start, check_steps, register
 from chaosynth.validation import as_series, require_fitted
@@ -30,10 +31,10 @@ class LoopPredictor:
 
     name = "loop"
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.frames: np.ndarray | None = None
 
-    def fit(self, x) -> LoopPredictor:
+    def fit(self, x: ArrayLike) -> LoopPredictor:
         """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
         self.frames = as_series(x, "x", min_length=1).copy()
         return self
@@ -41,14 +42,19 @@ class LoopPredictor:
     def indices(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Source-frame index of every forecast row, ``[shape=(steps,)]``."""
         require_fitted(self, "frames")
+        assert self.frames is not None  # for mypy: fitted
         steps = check_steps(steps)
         t = self.frames.shape[0]
         start = check_start(start, t)
-        return (start + 1 + np.arange(steps)) % t
+        idx: np.ndarray = (start + 1 + np.arange(steps)) % t
+        return idx
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Frames ``start + 1, start + 2, ...`` modulo T; returns ``[shape=(steps, C)]``."""
-        return self.frames[self.indices(steps, start=start)]
+        idx = self.indices(steps, start=start)
+        assert self.frames is not None  # for mypy: indices() checked it
+        frames: np.ndarray = self.frames[idx]
+        return frames
 
 
 @register("last")
@@ -63,10 +69,10 @@ class LastFramePredictor:
 
     name = "last"
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.frames: np.ndarray | None = None
 
-    def fit(self, x) -> LastFramePredictor:
+    def fit(self, x: ArrayLike) -> LastFramePredictor:
         """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
         self.frames = as_series(x, "x", min_length=1).copy()
         return self
@@ -74,6 +80,7 @@ class LastFramePredictor:
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """``steps`` copies of frame ``start``; returns ``[shape=(steps, C)]``."""
         require_fitted(self, "frames")
+        assert self.frames is not None  # for mypy: fitted
         steps = check_steps(steps)
         start = check_start(start, self.frames.shape[0])
         return np.repeat(self.frames[start][None, :], steps, axis=0)

@@ -29,6 +29,7 @@ from __future__ import annotations
 from math import comb
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
@@ -50,7 +51,8 @@ def frame_distances(x: np.ndarray) -> np.ndarray:
     np.clip(d2, 0.0, None, out=d2)
     d = np.sqrt(d2)
     np.fill_diagonal(d, 0.0)
-    return 0.5 * (d + d.T)
+    sym: np.ndarray = 0.5 * (d + d.T)
+    return sym
 
 
 def binomial_taps(m: int) -> tuple[np.ndarray, np.ndarray]:
@@ -82,7 +84,8 @@ def filter_distances(d: np.ndarray, m: int) -> np.ndarray:
         else:
             acc[-k:, -k:] += w * d[: t + k, : t + k]
             norm[-k:, -k:] += w
-    return acc / norm
+    filtered: np.ndarray = acc / norm
+    return filtered
 
 
 def _future_costs(cost: np.ndarray, alpha: float, max_iter: int = 200) -> np.ndarray:
@@ -150,7 +153,7 @@ class VideoTexturePredictor:
     name = "video-texture"
 
     def __init__(self, sigma_scale: float = 0.05, filter_taps: int = 2, seed: int = 0,
-                 avoid_dead_ends: bool = True, alpha: float = 0.99, power: float = 1.0):
+                 avoid_dead_ends: bool = True, alpha: float = 0.99, power: float = 1.0) -> None:
         self.sigma_scale = positive_float(sigma_scale, "sigma_scale")
         if isinstance(filter_taps, bool) or not isinstance(filter_taps, (int, np.integer)) or filter_taps < 0:
             raise ParameterError(f"filter_taps: expected a non-negative integer, got {filter_taps!r}")
@@ -173,7 +176,7 @@ class VideoTexturePredictor:
         self.transition_matrix: np.ndarray | None = None
         self.sigma: float | None = None
 
-    def fit(self, x) -> VideoTexturePredictor:
+    def fit(self, x: ArrayLike) -> VideoTexturePredictor:
         """Build the transition matrix of ``x [shape=(T, C)]``, T >= 2."""
         x = as_series(x, "x", min_length=2)
         t = x.shape[0]
@@ -202,6 +205,7 @@ class VideoTexturePredictor:
     def indices(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Source-frame index of every forecast row, ``[shape=(steps,)]`` (seeded walk)."""
         require_fitted(self, "transition_matrix")
+        assert self.frames is not None  # for mypy: fitted
         steps = check_steps(steps)
         t = self.frames.shape[0]
         start = check_start(start, t)
@@ -218,4 +222,7 @@ class VideoTexturePredictor:
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """The frames visited after frame ``start``; returns ``[shape=(steps, C)]``."""
-        return self.frames[self.indices(steps, start=start)]
+        idx = self.indices(steps, start=start)
+        assert self.frames is not None  # for mypy: indices() checked it
+        frames: np.ndarray = self.frames[idx]
+        return frames
