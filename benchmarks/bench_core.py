@@ -23,15 +23,7 @@ from chaosynth.embedding.mutual_info import delayed_mutual_information  # noqa: 
 from chaosynth.neighbours import knn  # noqa: E402
 from chaosynth.predict import make_predictor  # noqa: E402
 from signals import lorenz_x, paper_signals  # noqa: E402
-
-
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+from timing import best_of  # noqa: E402
 
 
 def speed():
@@ -201,9 +193,8 @@ def startup():
 
 def skill():
     """MI/FNN choice against skill-based selection (and with N_n, h), on the series benchmarks."""
-    from series_data import benchmarks, score
-
     from chaosynth.embedding.skill import select_by_skill
+    from series_data import benchmarks, score
 
     opts = dict(local_linear=True)  # the series command's model
     print("\n| series | selection | lag, dim (N_n, h) | held-out error | NRMSE @1 / @10 / @50 | selection s |"

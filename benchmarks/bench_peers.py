@@ -25,24 +25,14 @@ from threadpoolctl import threadpool_limits
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from series_data import benchmarks, lorenz, score  # noqa: E402
-
 from chaosynth.embedding import estimate_embedding  # noqa: E402
 from chaosynth.embedding.fnn import false_nearest_neighbours  # noqa: E402
 from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_information  # noqa: E402
 from chaosynth.predict import make_predictor  # noqa: E402
+from series_data import benchmarks, lorenz, score  # noqa: E402
+from timing import best_of  # noqa: E402
 
 ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
-
-def best_of(fn, repeat):
-    times = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def peer(python: str, *args) -> dict:

@@ -1,7 +1,7 @@
 """The peers' side of bench_peers.py: runs inside the separate .venv-peers (pyEDM, teaspoon), never the project's.
 
 Usage: .venv-peers/bin/python benchmarks/peers_worker.py TASK [DATA.npy]; prints one JSON object.
-Imports numpy, the peers and series_data.py only (chaosynth is not installed in that environment).
+Imports numpy, the peers, series_data.py and timing.py only (chaosynth is not installed in that environment).
 """
 
 from __future__ import annotations
@@ -16,18 +16,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from series_data import benchmarks, lorenz, score  # noqa: E402
+from timing import best_of  # noqa: E402
 
 warnings.filterwarnings("ignore")
-
-
-def best_of(fn, repeat):
-    times = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def task_mi():

@@ -10,10 +10,12 @@ blocks stay visible), large ones shrunk to at most ``max_side`` pixels.
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping
 from pathlib import Path
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.pixels import to_uint8
@@ -64,7 +66,8 @@ def _tile_size(h: int, w: int, max_side: int) -> int:
     return min(side, max_side)
 
 
-def contact_sheet(source, synth, *, max_side: int = MAX_SIDE) -> np.ndarray:
+def contact_sheet(source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike], *,
+                  max_side: int = MAX_SIDE) -> np.ndarray:
     """Compose the contact sheet of one or several continuations of ``source``.
 
     Parameters
@@ -109,7 +112,8 @@ def contact_sheet(source, synth, *, max_side: int = MAX_SIDE) -> np.ndarray:
     return np.ascontiguousarray(np.concatenate(blocks[:-1]))
 
 
-def write_contact_sheet(path, source, synth, *, max_side: int = MAX_SIDE) -> Path:
+def write_contact_sheet(path: str | os.PathLike[str], source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike], *,
+                        max_side: int = MAX_SIDE) -> Path:
     """Write :func:`contact_sheet` as a PNG (temporary file renamed into place).
 
     Parameters

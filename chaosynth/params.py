@@ -43,13 +43,13 @@ class PredictParams:
     n_components: int = MODEL["n_components"]
     seed: int = MODEL["seed"]
 
-    def kernel_options(self) -> dict:
+    def kernel_options(self) -> dict[str, Any]:
         d = asdict(self)
         for k in ("method", "n_components"):
             d.pop(k)
         return d
 
-    def build(self, **overrides) -> Predictor:
+    def build(self, **overrides: Any) -> Predictor:
         """A fresh, unfitted predictor for these settings."""
         from chaosynth.predict import make_predictor
 

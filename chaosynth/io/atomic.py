@@ -116,7 +116,7 @@ def _within(path: Path, folder: Path) -> bool:
     return path == folder or folder in path.parents
 
 
-def check_output(output: str | os.PathLike, *, force: bool = False, inputs: Iterable = (),
+def check_output(output: str | os.PathLike, *, force: bool = False, inputs: Iterable[str | os.PathLike | None] = (),
                  directory: bool = False) -> Path:
     """Validate an output path before any work is done.
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+import os
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,6 +14,7 @@ import numpy as np
 from chaosynth.errors import InputError, ParameterError
 from chaosynth.io.atomic import atomic_path
 from chaosynth.io.paths import input_file
+from chaosynth.io.text import is_number
 
 SERIES_SUFFIXES = (".csv", ".npy", ".txt", ".dat", ".tsv")
 
@@ -34,20 +36,12 @@ class Series:
     has_header: bool = False
 
 
-def _is_number(tok: str) -> bool:
-    try:
-        float(tok)
-        return True
-    except ValueError:
-        return False
-
-
 def _parse_rows(rows: list[list[str]], path: Path, first_line: int) -> Series:
     rows = [r for r in rows if any(tok.strip() for tok in r)]
     if not rows:
         raise InputError(f"{path.name}: no data rows")
     header = None
-    if not all(_is_number(tok) for tok in rows[0] if tok.strip()):
+    if not all(is_number(tok) for tok in rows[0] if tok.strip()):
         header = [tok.strip() for tok in rows[0]]
         rows = rows[1:]
         first_line += 1
@@ -84,7 +78,7 @@ def _parse_fast(body: list[str], is_csv: bool) -> Series | None:
     split = (lambda ln: next(csv.reader([ln]))) if is_csv else (lambda ln: ln.replace(",", " ").split())
     first = split(lines[0])
     header = None
-    if not all(_is_number(tok) for tok in first if tok.strip()):
+    if not all(is_number(tok) for tok in first if tok.strip()):
         header = [tok.strip() for tok in first]
         lines = lines[1:]
     if not lines:
@@ -105,7 +99,7 @@ def _parse_fast(body: list[str], is_csv: bool) -> Series | None:
     return Series(values=data, names=names, has_header=header is not None)
 
 
-def read_series(path) -> Series:
+def read_series(path: str | os.PathLike[str]) -> Series:
     """Read a series file; the format follows the extension.
 
     ``.npy``: a 1-D or 2-D numeric array.  ``.csv``: comma separated, optional
@@ -161,7 +155,7 @@ def read_series(path) -> Series:
     return s
 
 
-def write_series(path, values: np.ndarray, names: list[str] | None = None, *, header: bool = True) -> None:
+def write_series(path: str | os.PathLike[str], values: np.ndarray, names: list[str] | None = None, *, header: bool = True) -> None:
     """Write ``values [shape=(T, C)]`` as CSV or NPY (by extension), atomically."""
     p = Path(path)
     values = np.asarray(values, dtype=np.float64)

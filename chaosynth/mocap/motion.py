@@ -36,6 +36,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.mocap.asf import ROOT_CHANNELS, Skeleton
@@ -49,7 +50,7 @@ __all__ = ["MotionEncoding", "clamp_to_limits", "heading", "foot_heights", "gait
 ROOT_FEATURES = ("root.vx", "root.vz", "root.TY", "root.yaw_rate", "root.pitch", "root.roll")
 
 
-def _values(skeleton: Skeleton, values, name="values", min_length=1) -> np.ndarray:
+def _values(skeleton: Skeleton, values: ArrayLike, name: str = "values", min_length: int = 1) -> np.ndarray:
     v = np.asarray(values, dtype=np.float64)
     c = skeleton.n_channels
     if v.ndim != 2 or v.shape[1] != c or len(v) < min_length:
@@ -59,7 +60,7 @@ def _values(skeleton: Skeleton, values, name="values", min_length=1) -> np.ndarr
     return v
 
 
-def heading(rotation) -> np.ndarray:
+def heading(rotation: ArrayLike) -> np.ndarray:
     """Yaw, pitch and roll of root rotations: ``R = Ry(yaw) @ Rx(pitch) @ Rz(roll)``.
 
     Parameters
@@ -120,7 +121,7 @@ class MotionEncoding:
     constant_tol: float
 
     @classmethod
-    def fit(cls, skeleton: Skeleton, values, *, constant_tol: float = 1e-6) -> MotionEncoding:
+    def fit(cls, skeleton: Skeleton, values: ArrayLike, *, constant_tol: float = 1e-6) -> MotionEncoding:
         """Decide which columns are carried, from a motion's values.
 
         Parameters
@@ -166,7 +167,7 @@ class MotionEncoding:
         return {ch: i for i, ch in enumerate(self.skeleton.root_order)}
 
     # -- encode ------------------------------------------------------------------
-    def features(self, values) -> np.ndarray:
+    def features(self, values: ArrayLike) -> np.ndarray:
         """All F columns (carried ones included).
 
         Parameters
@@ -200,7 +201,7 @@ class MotionEncoding:
         root = np.column_stack([vel, v[:, col["TY"]], rate, ypr[:, 1], ypr[:, 2]])
         return np.concatenate([root, bones], axis=1)
 
-    def encode(self, values) -> np.ndarray:
+    def encode(self, values: ArrayLike) -> np.ndarray:
         """The series to embed.
 
         Parameters
@@ -215,7 +216,7 @@ class MotionEncoding:
         return self.features(values)[:, ~self.carried]
 
     # -- decode ------------------------------------------------------------------
-    def decode(self, series, initial_frame_values, *, wrap: str = "pm180") -> np.ndarray:
+    def decode(self, series: ArrayLike, initial_frame_values: ArrayLike, *, wrap: str = "pm180") -> np.ndarray:
         """AMC values from a series.
 
         Parameters
@@ -277,16 +278,19 @@ def _wrap_centres(skeleton: Skeleton) -> np.ndarray:
     return centre
 
 
-def clamp_to_limits(skeleton: Skeleton, values) -> np.ndarray:
-    """Clip every channel to its ASF ``limits``.
+def clamp_to_limits(skeleton: Skeleton, values: ArrayLike, limits: ArrayLike | None = None) -> np.ndarray:
+    """Clip every channel to its ASF ``limits`` (or to given ones).
 
-    Angles with finite limits are first wrapped to within 180° of the middle of
-    their range (so 350° meets limits (-20, 20) as -10°, not as 350°).
+    Angles with finite ASF limits are first wrapped to within 180° of the middle
+    of their ASF range (so 350° meets limits (-20, 20) as -10°, not as 350°).
 
     Parameters
     ----------
     skeleton : Skeleton
     values : np.ndarray [shape=(T, C)]
+    limits : np.ndarray [shape=(C, 2)], optional
+        Clip to these (for example limits widened to what a take reaches)
+        instead of the ASF's; the wrapping still follows the ASF's middles.
 
     Returns
     -------
@@ -299,5 +303,9 @@ def clamp_to_limits(skeleton: Skeleton, values) -> np.ndarray:
     ang = skeleton.angle_channels() & finite
     centre = _wrap_centres(skeleton)
     v[:, ang] = wrap_degrees(v[:, ang], centre[ang])
+    if limits is not None:
+        lim = np.asarray(limits, dtype=np.float64)
+        if lim.shape != (skeleton.n_channels, 2):
+            raise ParameterError(f"limits: expected shape ({skeleton.n_channels}, 2), got {lim.shape}")
     return np.clip(v, lim[:, 0], lim[:, 1])
 

@@ -8,6 +8,8 @@ frame ``start`` (zero-velocity forecast).
 
 from __future__ import annotations
 
+from typing import Self
+
 import numpy as np
 from numpy.typing import ArrayLike
 
@@ -17,8 +19,27 @@ from chaosynth.validation import as_series, require_fitted
 __all__ = ["LoopPredictor", "LastFramePredictor"]
 
 
+class _ClipReplay:
+    """What both baselines share: ``fit`` keeps a copy of the training clip, ``forecast`` replays frames of it."""
+
+    name: str
+
+    def __init__(self) -> None:
+        self.frames: np.ndarray | None = None
+
+    def fit(self, x: ArrayLike) -> Self:
+        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
+        self.frames = as_series(x, "x", min_length=1).copy()
+        return self
+
+    def _fitted_frames(self) -> np.ndarray:
+        require_fitted(self, "frames")
+        assert self.frames is not None  # for mypy: require_fitted raised otherwise
+        return self.frames
+
+
 @register("loop")
-class LoopPredictor:
+class LoopPredictor(_ClipReplay):
     """Cyclic repetition of the training clip.
 
     ``forecast(steps, start=s)[k] == x[(s + 1 + k) % T]``.
@@ -31,20 +52,10 @@ class LoopPredictor:
 
     name = "loop"
 
-    def __init__(self) -> None:
-        self.frames: np.ndarray | None = None
-
-    def fit(self, x: ArrayLike) -> LoopPredictor:
-        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
-        self.frames = as_series(x, "x", min_length=1).copy()
-        return self
-
     def indices(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Source-frame index of every forecast row, ``[shape=(steps,)]``."""
-        require_fitted(self, "frames")
-        assert self.frames is not None  # for mypy: fitted
+        t = self._fitted_frames().shape[0]
         steps = check_steps(steps)
-        t = self.frames.shape[0]
         start = check_start(start, t)
         idx: np.ndarray = (start + 1 + np.arange(steps)) % t
         return idx
@@ -52,13 +63,12 @@ class LoopPredictor:
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Frames ``start + 1, start + 2, ...`` modulo T; returns ``[shape=(steps, C)]``."""
         idx = self.indices(steps, start=start)
-        assert self.frames is not None  # for mypy: indices() checked it
-        frames: np.ndarray = self.frames[idx]
+        frames: np.ndarray = self._fitted_frames()[idx]
         return frames
 
 
 @register("last")
-class LastFramePredictor:
+class LastFramePredictor(_ClipReplay):
     """Zero-velocity forecast: every row equals frame ``start``.
 
     Attributes (after fit)
@@ -69,18 +79,9 @@ class LastFramePredictor:
 
     name = "last"
 
-    def __init__(self) -> None:
-        self.frames: np.ndarray | None = None
-
-    def fit(self, x: ArrayLike) -> LastFramePredictor:
-        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
-        self.frames = as_series(x, "x", min_length=1).copy()
-        return self
-
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """``steps`` copies of frame ``start``; returns ``[shape=(steps, C)]``."""
-        require_fitted(self, "frames")
-        assert self.frames is not None  # for mypy: fitted
+        frames = self._fitted_frames()
         steps = check_steps(steps)
-        start = check_start(start, self.frames.shape[0])
-        return np.repeat(self.frames[start][None, :], steps, axis=0)
+        start = check_start(start, frames.shape[0])
+        return np.repeat(frames[start][None, :], steps, axis=0)

@@ -1,6 +1,7 @@
 import numpy as np
 import pytest
 
+import series_data  # the series benchmarks' data (benchmarks/ is on pytest's path)
 from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_information
 from chaosynth.errors import ParameterError
 from signals import henon_x, lorenz_x
@@ -52,25 +53,6 @@ def test_bad_arguments_name_themselves():
         delayed_mutual_information(np.array([1.0, np.nan, 2, 3, 4]), 2)
 
 
-def _lorenz_rk4(n, dt=0.01, transient=1000):
-    """Issue #13's protocol: RK4 from (1, 1, 1), 1,000 transient steps dropped."""
-    s = np.array([1.0, 1.0, 1.0])
-    out = np.empty(n)
-
-    def f(s):
-        return np.array([10 * (s[1] - s[0]), s[0] * (28 - s[2]) - s[1], s[0] * s[1] - 8 / 3 * s[2]])
-
-    for i in range(n + transient):
-        k1 = f(s)
-        k2 = f(s + dt / 2 * k1)
-        k3 = f(s + dt / 2 * k2)
-        k4 = f(s + dt * k3)
-        s = s + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
-        if i >= transient:
-            out[i - transient] = s[0]
-    return out
-
-
 def test_flat_bottom_moves_to_its_earliest_lag():
     from chaosynth.embedding.mutual_info import noise_sd
 
@@ -93,7 +75,7 @@ def test_flat_bottom_moves_to_its_earliest_lag():
 
 @pytest.mark.parametrize("n", [5000, 10_000])
 def test_lorenz_issue_protocol_picks_17_not_20(n):
-    x = _lorenz_rk4(n)
+    x = series_data.lorenz(n)  # issue #13's protocol: RK4 from (1, 1, 1), dt 0.01, 1,000 transient steps dropped
     mi = delayed_mutual_information(x, 100)
     assert choose_lag(mi, n_samples=n, flat_tol=0.0).lags[0] == 20  # the far end of the flat bottom
     c = choose_lag(mi, n_samples=n)

@@ -169,6 +169,20 @@ def test_clamp_to_limits(skel07, walk07):
     assert x[0, names.index("ltibia.rx")] == 200.0  # input untouched
 
 
+def test_clamp_to_given_limits_wraps_about_the_asf_middles(skel07, walk07):
+    names = skel07.channel_names()
+    k = names.index("lowerback.rx")  # ASF limits (-20, 45), middle 12.5
+    x = walk07.values[:3].copy()
+    x[:, k] = [350.0, 30.0, 100.0]
+    lim = skel07.channel_limits().copy()
+    lim[k] = (-5.0, 20.0)  # e.g. widened or narrowed to what a take reaches
+    y = clamp_to_limits(skel07, x, lim)
+    assert y[:, k].tolist() == pytest.approx([-5.0, 20.0, 20.0])  # 350 wraps to -10 first, then is clipped
+    assert np.array_equal(clamp_to_limits(skel07, x, skel07.channel_limits()), clamp_to_limits(skel07, x))
+    with pytest.raises(ParameterError, match="limits"):
+        clamp_to_limits(skel07, x, lim[:-1])
+
+
 def test_gait_metrics_of_real_walk(skel07, walk07_positions):
     p = walk07_positions
     names = joint_names(skel07)
