@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from scipy.integrate import solve_ivp
 
@@ -37,3 +39,13 @@ def paper_signals(n: int = 600, period: float = 37.3) -> dict[str, np.ndarray]:
         "triangle": np.stack([tri(t / period), tri(t / period + 0.25)], 1),
         "ramp": np.stack([(t / period) % 1, (t / period + 0.5) % 1], 1),
     }
+
+
+def ar_texture(rng, t=60, h=24, w=32, c=None, phi=0.9, mean=128.0, sd=25.0):
+    """Stationary AR(1) video in time: consecutive frames correlated, far ones not."""
+    shape = (h, w) if c is None else (h, w, c)
+    x = np.empty((t,) + shape)
+    x[0] = rng.standard_normal(shape)
+    for i in range(1, t):
+        x[i] = phi * x[i - 1] + math.sqrt(1 - phi**2) * rng.standard_normal(shape)
+    return mean + sd * x

@@ -23,6 +23,7 @@ def sine_csv(tmp_path):
     return p
 
 
+@pytest.mark.slow  # the Santa Fe laser with the skill selection: 9 s
 def test_analyze_json_is_one_object(runner, samples):
     r = runner.invoke(main, ["analyze", str(samples / "laser.dat"), "--json"])
     assert r.exit_code == 0, r.output
@@ -164,6 +165,7 @@ def test_series_select_skill_reports_both_choices(runner, tmp_path):
     assert obj["select"] == "mi-fnn" and obj["channels"][0]["lag"] == 4
 
 
+@pytest.mark.slow  # the Santa Fe laser, twice with the skill selection: 15 s
 def test_analyze_select_skill_table_and_json(runner, samples):
     r = runner.invoke(main, ["analyze", str(samples / "laser.dat")])  # default: skill
     assert r.exit_code == 0, r.output

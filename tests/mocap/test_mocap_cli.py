@@ -252,6 +252,7 @@ def _frame_blocks(path):
     return blocks
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("trial", ["02_01", "07_01", "07_02", "07_09"])
 def test_recording_is_kept_verbatim_on_every_shared_walk(runner, shared_data, tmp_path, trial):
     """Default limits: the output's first T frames are the input's numbers, as written (same decimals)."""

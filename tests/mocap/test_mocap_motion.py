@@ -1,4 +1,4 @@
-"""Motion encoding (encode/decode round trip), clamping to limits and gait metrics."""
+"""Motion encoding (encode/decode round trip) and clamping to limits (the gait metrics: test_gait.py)."""
 
 from __future__ import annotations
 
@@ -10,14 +10,10 @@ from chaosynth.errors import ParameterError
 from chaosynth.mocap.motion import (
     MotionEncoding,
     clamp_to_limits,
-    foot_heights,
-    foot_skating,
-    forward_speed,
-    gait_period,
     heading,
 )
 from chaosynth.mocap.rotations import applied_rotation, axis_rotation, wrap_degrees
-from chaosynth.mocap.skeleton import forward_kinematics, joint_names, root_transform
+from chaosynth.mocap.skeleton import forward_kinematics, root_transform
 
 
 def _same_angles(a, b, skel, atol=1e-9):
@@ -181,36 +177,6 @@ def test_clamp_to_given_limits_wraps_about_the_asf_middles(skel07, walk07):
     assert np.array_equal(clamp_to_limits(skel07, x, skel07.channel_limits()), clamp_to_limits(skel07, x))
     with pytest.raises(ParameterError, match="limits"):
         clamp_to_limits(skel07, x, lim[:-1])
-
-
-def test_gait_metrics_of_real_walk(skel07, walk07_positions):
-    p = walk07_positions
-    names = joint_names(skel07)
-    h = foot_heights(p, names)
-    assert h.shape == (316, 2)
-    assert -0.02 < h.min() < 0.02
-    left, right = gait_period(h[:, 0], 120.0), gait_period(h[:, 1], 120.0)
-    assert 0.95 < left < 1.2 and 0.95 < right < 1.2  # measured 1.057 s and 1.079 s per stride
-    assert 0.45 < gait_period(h.sum(axis=1), 120.0) < 0.6  # both feet: one step, 0.523 s
-    assert 1.2 < forward_speed(p, 120.0) < 1.5  # 1.36 m/s
-    skate = foot_skating(p, names, 120.0)
-    assert skate < 0.2  # 0.12 m/s
-    # the same pose slid along the path skates at walking speed
-    frozen = p[:1] - p[:1, :1] + p[:, :1]
-    assert foot_skating(frozen, names, 120.0) > 1.0
-
-
-def test_gait_period_of_a_sine():
-    t = np.arange(600) / 120.0
-    assert gait_period(np.sin(2 * np.pi * t / 1.1), 120.0) == pytest.approx(1.1, rel=0.01)
-    assert np.isnan(gait_period(np.zeros(600), 120.0))
-    with pytest.raises(ParameterError, match="fps"):
-        gait_period(np.zeros(10), 0.0)
-
-
-def test_foot_heights_unknown_joint(walk07_positions, skel07):
-    with pytest.raises(ParameterError, match="lhoof"):
-        foot_heights(walk07_positions, joint_names(skel07), feet=("lhoof",))
 
 
 def test_fk_of_decoded_walk_matches(skel07, walk07, walk07_positions):
