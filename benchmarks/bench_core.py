@@ -26,7 +26,7 @@ from signals import lorenz_x, paper_signals  # noqa: E402
 from timing import best_of  # noqa: E402
 
 
-def speed():
+def speed() -> None:
     x = lorenz_x(10_000)
     rows = []
     t, _ = best_of(lambda: delayed_mutual_information(x, 100))
@@ -62,11 +62,11 @@ def speed():
         print(f"| {name} | {t:.3f} |")
 
 
-def nrmse(pred, truth):
+def nrmse(pred: np.ndarray, truth: np.ndarray) -> float:
     return float(np.sqrt(np.mean((pred - truth) ** 2)) / truth.std())
 
 
-def fig5():
+def fig5() -> None:
     sig = paper_signals()
     variants = [
         ("paper: consistent=False, pull=1 (eq. 5 as written)", dict(consistent=False, branch=False, no_stall=False)),
@@ -89,7 +89,7 @@ def fig5():
         print(f"| {label} | " + " | ".join(cells) + f" | {med:.4f} |")
 
 
-def laser():
+def laser() -> None:
     from chaosynth.io.series import read_series
 
     x = read_series(ROOT / "samples" / "laser.dat").values
@@ -113,7 +113,7 @@ def laser():
     print(f"| persistence (repeat last value) | - | {r[1]:.3f} | {r[10]:.3f} |")
 
 
-def lag_rule():
+def lag_rule() -> None:
     """Strict first minimum of MI against the flat-bottom rule, and the forecast error of each."""
     from series_data import benchmarks, score
 
@@ -132,7 +132,7 @@ def lag_rule():
         print("| " + " | ".join(cells) + " |")
 
 
-def pixel_lags():
+def pixel_lags() -> None:
     """Per-pixel lags of the 64x64 clips (100 frames) under the strict and the flat-bottom rule."""
     from chaosynth.io.video import read_video
 
@@ -151,7 +151,7 @@ def pixel_lags():
         print("| " + " | ".join(cells) + " |")
 
 
-def startup():
+def startup() -> None:
     """Import time of chaosynth.embedding and wall time of `chaosynth series` on a 1,000-sample CSV."""
     import subprocess
     import tempfile
@@ -191,7 +191,7 @@ def startup():
         print(f"| `{name}` | {b:.3f} | {med:.3f} |")
 
 
-def skill():
+def skill() -> None:
     """MI/FNN choice against skill-based selection (and with N_n, h), on the series benchmarks."""
     from chaosynth.embedding.skill import select_by_skill
     from series_data import benchmarks, score

@@ -53,7 +53,7 @@ def nolds_status(python: str) -> str:
     return "does not import here: " + (r.stderr.strip().splitlines() or ["?"])[-1]
 
 
-def fnn_alternating(python: str, x, rounds: int = 9):
+def fnn_alternating(python: str, x: np.ndarray, rounds: int = 9) -> list[float] | None:
     """Best times of chaosynth's FNN (default window, theiler=0) and teaspoon's, run in turn in this process.
 
     On a shared machine the load changes between processes; in turn, both see the same.  teaspoon's
@@ -80,7 +80,7 @@ def fnn_alternating(python: str, x, rounds: int = 9):
     return best
 
 
-def fire5_pixels():
+def fire5_pixels() -> np.ndarray | None:
     from chaosynth.io.video import read_video
 
     clip = ROOT.parent / "shared" / "data" / "dynamic-textures" / "gpeyre-siims2014" / "fire5_exemplar.avi"
@@ -90,7 +90,7 @@ def fire5_pixels():
     return fr.reshape(fr.shape[0], -1).astype(float)  # (100, 4096)
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--peers-python", default=str(ROOT / ".venv-peers" / "bin" / "python"))
     args = ap.parse_args()

@@ -21,7 +21,7 @@ from timing import best_of  # noqa: E402
 warnings.filterwarnings("ignore")
 
 
-def task_mi():
+def task_mi() -> dict:
     from teaspoon.parameter_selection.MI_delay import MI_basic, MI_for_delay
 
     x = lorenz(10_000)
@@ -31,7 +31,7 @@ def task_mi():
             "mi_curve": [float(v) for v in mi]}
 
 
-def task_fnn():
+def task_fnn() -> dict:
     from teaspoon.parameter_selection.FNN_n import FNN_n
 
     x = lorenz(10_000)
@@ -42,7 +42,7 @@ def task_fnn():
             "fnn_own_stop_s": t_own, "fnn_dim": int(dim)}
 
 
-def task_pixels(path):
+def task_pixels(path: str) -> dict:
     from teaspoon.parameter_selection.FNN_n import FNN_n
     from teaspoon.parameter_selection.MI_delay import MI_for_delay
 
@@ -93,7 +93,7 @@ def _edm_forecaster(kind, train, lag, e, theta):
     return forecast_from
 
 
-def task_forecast(lag_arg):
+def task_forecast(lag_arg: str) -> dict:
     import pandas as pd
     from pyEDM import EmbedDimension, PredictNonlinear
 
