@@ -75,6 +75,25 @@ def positive_float(value, name: str) -> float:
     return fv
 
 
+def unit_interval(value, name: str, interval: str = "(0, 1)") -> float:
+    """Validate a number in an interval from 0 to 1, written as the message shows it.
+
+    ``interval`` is ``"(0, 1)"``, ``"(0, 1]"``, ``"[0, 1)"`` or ``"[0, 1]"``: a
+    parenthesis leaves that end out.  NaN is refused.
+    """
+    if interval not in ("(0, 1)", "(0, 1]", "[0, 1)", "[0, 1]"):
+        raise ValueError(f"interval: not one of the four forms, got {interval!r}")
+    try:
+        fv = float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name}: expected a number in {interval}, got {value!r}") from None
+    above = 0.0 < fv if interval[0] == "(" else 0.0 <= fv
+    below = fv < 1.0 if interval[-1] == ")" else fv <= 1.0
+    if not (above and below):
+        raise ParameterError(f"{name}: expected a number in {interval}, got {fv!r}")
+    return fv
+
+
 def check_seed(seed) -> int:
     """Validate a ``seed`` option (a non-negative integer)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):

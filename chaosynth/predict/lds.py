@@ -28,10 +28,9 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
 from chaosynth.predict.linear import PCABasis, pca_basis
-from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted
+from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted, unit_interval
 
 __all__ = [
     "LDSPredictor",
@@ -120,13 +119,7 @@ class LDSPredictor:
         self.noise = check_bool(noise, "noise")
         self.seed = check_seed(seed)
         self.stable = check_bool(stable, "stable")
-        try:
-            max_radius = float(max_radius)
-        except (TypeError, ValueError):
-            raise ParameterError(f"max_radius: expected a number in (0, 1], got {max_radius!r}") from None
-        if not 0.0 < max_radius <= 1.0:
-            raise ParameterError(f"max_radius: expected a number in (0, 1], got {max_radius!r}")
-        self.max_radius = max_radius
+        self.max_radius = unit_interval(max_radius, "max_radius", "(0, 1]")
         self.basis: PCABasis | None = None
         self.A: np.ndarray | None = None
         self.A_unconstrained: np.ndarray | None = None

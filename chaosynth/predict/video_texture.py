@@ -33,7 +33,7 @@ from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.predict.base import check_start, check_steps, register
-from chaosynth.validation import as_series, check_bool, check_seed, positive_float, require_fitted
+from chaosynth.validation import as_series, check_bool, check_seed, positive_float, require_fitted, unit_interval
 
 __all__ = ["VideoTexturePredictor", "frame_distances", "filter_distances"]
 
@@ -160,13 +160,7 @@ class VideoTexturePredictor:
         self.filter_taps = int(filter_taps)
         self.seed = check_seed(seed)
         self.avoid_dead_ends = check_bool(avoid_dead_ends, "avoid_dead_ends")
-        try:
-            alpha = float(alpha)
-        except (TypeError, ValueError):
-            raise ParameterError(f"alpha: expected a number in [0, 1), got {alpha!r}") from None
-        if not 0.0 <= alpha < 1.0:
-            raise ParameterError(f"alpha: expected a number in [0, 1), got {alpha!r}")
-        self.alpha = alpha
+        self.alpha = unit_interval(alpha, "alpha", "[0, 1)")
         self.power = positive_float(power, "power")
         self.frames: np.ndarray | None = None
         self.distances: np.ndarray | None = None
