@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import math
 from pathlib import PurePath
+from typing import Any
 
 import numpy as np
 
 
-def jsonable(value):
+def jsonable(value: Any) -> Any:
     """A copy of ``value`` with plain Python numbers; NaN and infinities become None.
 
     Dict keys become strings, numpy arrays and tuples lists, paths strings.

@@ -9,6 +9,7 @@ and the loop rule of the mocap model (:func:`chaosynth.mocap.pipeline.dominant_p
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.validation import positive_float
@@ -16,7 +17,7 @@ from chaosynth.validation import positive_float
 __all__ = ["autocorrelation", "autocorrelation_period"]
 
 
-def _as_columns(signal, name: str) -> np.ndarray:
+def _as_columns(signal: ArrayLike, name: str) -> np.ndarray:
     x = np.asarray(signal, dtype=np.float64)
     if x.ndim == 1:
         x = x[:, None]
@@ -25,7 +26,7 @@ def _as_columns(signal, name: str) -> np.ndarray:
     return x
 
 
-def autocorrelation(signal, *, name: str = "signal") -> np.ndarray | None:
+def autocorrelation(signal: ArrayLike, *, name: str = "signal") -> np.ndarray | None:
     """Normalised autocorrelation at lags ``0..T-1``, averaged over the columns that move.
 
     Parameters
@@ -55,10 +56,11 @@ def autocorrelation(signal, *, name: str = "signal") -> np.ndarray | None:
     ok = ac[0] > 0
     if not np.any(ok):
         return None
-    return (ac[:, ok] / ac[0, ok]).mean(axis=1)
+    r: np.ndarray = (ac[:, ok] / ac[0, ok]).mean(axis=1)
+    return r
 
 
-def autocorrelation_period(signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0,
+def autocorrelation_period(signal: ArrayLike, fps: float, *, min_period: float = 0.3, max_period: float = 3.0,
                            relative: float = 1.0, name: str = "signal") -> float:
     """Period (seconds) of the autocorrelation peak chosen between ``min_period`` and ``max_period``.
 

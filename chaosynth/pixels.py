@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 __all__ = ["to_uint8"]
 
 
-def to_uint8(frames) -> np.ndarray:
+def to_uint8(frames: ArrayLike) -> np.ndarray:
     """Round to the nearest integer (halves to even) and clip to 0..255, as uint8.
 
     Parameters
@@ -25,4 +26,5 @@ def to_uint8(frames) -> np.ndarray:
     >>> to_uint8([-3.0, 0.5, 1.5, 254.6, 300.0]).tolist()
     [0, 0, 2, 255, 255]
     """
-    return np.clip(np.rint(frames), 0, 255).astype(np.uint8)
+    out: np.ndarray = np.clip(np.rint(frames), 0, 255).astype(np.uint8)
+    return out

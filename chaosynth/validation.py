@@ -6,12 +6,15 @@ statsmodels' ``array_like``.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 
 
-def as_series(x, name: str = "x", *, min_length: int = 2, ndim: int = 2) -> np.ndarray:
+def as_series(x: ArrayLike, name: str = "x", *, min_length: int = 2, ndim: int = 2) -> np.ndarray:
     """Return ``x`` as a finite float64 array of shape ``(T, C)`` (or ``(T,)``).
 
     Parameters
@@ -52,7 +55,7 @@ def as_series(x, name: str = "x", *, min_length: int = 2, ndim: int = 2) -> np.n
     return arr
 
 
-def positive_int(value, name: str, *, minimum: int = 1) -> int:
+def positive_int(value: Any, name: str, *, minimum: int = 1) -> int:
     """Validate an integer option that must be ``>= minimum``."""
     try:
         iv = int(value)
@@ -65,7 +68,7 @@ def positive_int(value, name: str, *, minimum: int = 1) -> int:
     return iv
 
 
-def positive_float(value, name: str) -> float:
+def positive_float(value: Any, name: str) -> float:
     try:
         fv = float(value)
     except (TypeError, ValueError):
@@ -75,7 +78,7 @@ def positive_float(value, name: str) -> float:
     return fv
 
 
-def unit_interval(value, name: str, interval: str = "(0, 1)") -> float:
+def unit_interval(value: Any, name: str, interval: str = "(0, 1)") -> float:
     """Validate a number in an interval from 0 to 1, written as the message shows it.
 
     ``interval`` is ``"(0, 1)"``, ``"(0, 1]"``, ``"[0, 1)"`` or ``"[0, 1]"``: a
@@ -94,7 +97,7 @@ def unit_interval(value, name: str, interval: str = "(0, 1)") -> float:
     return fv
 
 
-def check_seed(seed) -> int:
+def check_seed(seed: Any) -> int:
     """Validate a ``seed`` option (a non-negative integer)."""
     if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)):
         raise ParameterError(f"seed: expected a non-negative integer, got {seed!r}")
@@ -103,14 +106,14 @@ def check_seed(seed) -> int:
     return int(seed)
 
 
-def check_bool(value, name: str) -> bool:
+def check_bool(value: Any, name: str) -> bool:
     """A true boolean option (``bool("no")`` is True: strings and numbers are refused)."""
     if not isinstance(value, (bool, np.bool_)):
         raise ParameterError(f"{name}: expected True or False, got {value!r}")
     return bool(value)
 
 
-def require_fitted(obj, attr: str) -> None:
+def require_fitted(obj: Any, attr: str) -> None:
     """Raise the project's error when ``obj`` has not been fitted (``attr`` still unset)."""
     if getattr(obj, attr, None) is None:
         raise ParameterError(f"{obj.name}: not fitted; call fit(x) before forecast")
