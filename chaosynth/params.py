@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from chaosynth.presets import MODEL
 
@@ -43,21 +43,22 @@ class PredictParams:
     n_components: int = MODEL["n_components"]
     seed: int = MODEL["seed"]
 
-    def kernel_options(self) -> dict:
+    def kernel_options(self) -> dict[str, Any]:
         d = asdict(self)
         for k in ("method", "n_components"):
             d.pop(k)
         return d
 
-    def build(self, **overrides) -> Predictor:
+    def build(self, **overrides: Any) -> Predictor:
         """A fresh, unfitted predictor for these settings."""
         from chaosynth.predict import make_predictor
 
+        opts: dict[str, Any]
         if self.method == "kernel":
             opts = self.kernel_options()
             opts.update(overrides)
             return make_predictor("kernel", **opts)
-        opts: dict = {}
+        opts = {}
         if self.method in ("lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar"):
             opts["n_components"] = self.n_components
         if self.method not in ("loop", "last"):

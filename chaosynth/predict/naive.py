@@ -8,7 +8,10 @@ frame ``start`` (zero-velocity forecast).
 
 from __future__ import annotations
 
+from typing import Self
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.predict.base import check_start, check_steps, register
 from chaosynth.validation import as_series, require_fitted
@@ -16,8 +19,27 @@ from chaosynth.validation import as_series, require_fitted
 __all__ = ["LoopPredictor", "LastFramePredictor"]
 
 
+class _ClipReplay:
+    """What both baselines share: ``fit`` keeps a copy of the training clip, ``forecast`` replays frames of it."""
+
+    name: str
+
+    def __init__(self) -> None:
+        self.frames: np.ndarray | None = None
+
+    def fit(self, x: ArrayLike) -> Self:
+        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
+        self.frames = as_series(x, "x", min_length=1).copy()
+        return self
+
+    def _fitted_frames(self) -> np.ndarray:
+        require_fitted(self, "frames")
+        assert self.frames is not None  # for mypy: require_fitted raised otherwise
+        return self.frames
+
+
 @register("loop")
-class LoopPredictor:
+class LoopPredictor(_ClipReplay):
     """Cyclic repetition of the training clip.
 
     ``forecast(steps, start=s)[k] == x[(s + 1 + k) % T]``.
@@ -30,29 +52,23 @@ class LoopPredictor:
 
     name = "loop"
 
-    def __init__(self):
-        self.frames: np.ndarray | None = None
-
-    def fit(self, x) -> LoopPredictor:
-        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
-        self.frames = as_series(x, "x", min_length=1).copy()
-        return self
-
     def indices(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Source-frame index of every forecast row, ``[shape=(steps,)]``."""
-        require_fitted(self, "frames")
+        t = self._fitted_frames().shape[0]
         steps = check_steps(steps)
-        t = self.frames.shape[0]
         start = check_start(start, t)
-        return (start + 1 + np.arange(steps)) % t
+        idx: np.ndarray = (start + 1 + np.arange(steps)) % t
+        return idx
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Frames ``start + 1, start + 2, ...`` modulo T; returns ``[shape=(steps, C)]``."""
-        return self.frames[self.indices(steps, start=start)]
+        idx = self.indices(steps, start=start)
+        frames: np.ndarray = self._fitted_frames()[idx]
+        return frames
 
 
 @register("last")
-class LastFramePredictor:
+class LastFramePredictor(_ClipReplay):
     """Zero-velocity forecast: every row equals frame ``start``.
 
     Attributes (after fit)
@@ -63,17 +79,9 @@ class LastFramePredictor:
 
     name = "last"
 
-    def __init__(self):
-        self.frames: np.ndarray | None = None
-
-    def fit(self, x) -> LastFramePredictor:
-        """Store a copy of ``x [shape=(T, C)]`` (T >= 1)."""
-        self.frames = as_series(x, "x", min_length=1).copy()
-        return self
-
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """``steps`` copies of frame ``start``; returns ``[shape=(steps, C)]``."""
-        require_fitted(self, "frames")
+        frames = self._fitted_frames()
         steps = check_steps(steps)
-        start = check_start(start, self.frames.shape[0])
-        return np.repeat(self.frames[start][None, :], steps, axis=0)
+        start = check_start(start, frames.shape[0])
+        return np.repeat(frames[start][None, :], steps, axis=0)
