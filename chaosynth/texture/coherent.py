@@ -49,6 +49,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.pixels import to_uint8
+from chaosynth.texture.junction import forecast_mismatch, junction
 from chaosynth.texture.moments import (
     auto_patch,
     blend_off_palette,
@@ -118,6 +119,13 @@ class CoherentParams:
         0 = always the cheapest.
     seed : int
         Seed of those draws: the same seed gives the same bytes.
+    hold, handover : int
+        The junction (:mod:`chaosynth.texture.junction`): when no track can
+        continue past ``start`` (the clip's end), the first ``hold`` frames are
+        the local increment forecast of the last frames, and over the next
+        ``handover`` frames the output goes over to the patches' moments,
+        chosen meanwhile to agree with the forecast (weight ``w_junction``).
+        ``hold=0, handover=0``: the renderer's moments from the first frame.
     fade : int
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
@@ -151,6 +159,9 @@ class CoherentParams:
     fade: int | None = None
     temperature: float = 0.1
     seed: int = 0
+    hold: int = 2
+    handover: int = 3
+    w_junction: float = 6.0
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -169,7 +180,8 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature"):
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature",
+                     "w_junction"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -180,8 +192,10 @@ class CoherentParams:
         if self.fade is not None and (not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool)
                                       or self.fade < 0):
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
-        if not isinstance(self.margin, (int, np.integer)) or self.margin < 0:
-            raise ParameterError(f"margin: expected an integer >= 0, got {self.margin!r}")
+        for name in ("margin", "hold", "handover"):
+            v = getattr(self, name)
+            if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
+                raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
 
 
 def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
@@ -319,6 +333,10 @@ def synthesize_coherent(
     soft_sigma = max(1.0, p.soften * overlap) if p.soften > 0 else 0.0
     import cv2
 
+    # the junction: no track continues past the clip's end, so the first frames are forecast
+    jn = junction(frames, start, p.hold, p.handover) if (start + 1 > last_run and p.hold + p.handover) else None
+    n_fc = min(n_new, len(jn)) if jn is not None else 0
+
     for k in range(n_new):
         now = start + k  # the last placed frame in the label history
         if pad:  # the grid drifts one pixel a frame, back and forth over a stride
@@ -372,6 +390,8 @@ def synthesize_coherent(
                     cpx = src[cand, y0:y1:2, x0:x1:2][:, sub]
                 mis = ((cpx.astype(np.float32) - old[None]) ** 2).mean(axis=(1, 2))
                 cost += p.w_seam * mis / pix_step
+            if k < n_fc and p.w_junction > 0:  # agree with the forecast the output is handed over from
+                cost += p.w_junction * forecast_mismatch(src, cand, (y0, y1, x0, x1), jn.forecast[k]) / pix_step
             if p.w_share > 0 and i > 0:
                 # share of the frame's area already showing (nearly) this moment, this patch included
                 near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
@@ -406,6 +426,8 @@ def synthesize_coherent(
         if p.lowpass > 0 and overlap > 0:
             diff = soft / np.maximum(soft_w, 1e-6) - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
+        if k < n_fc:
+            canvas = jn.blend(k, canvas)
         if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
             canvas[still] = still_value
         out[k] = to_uint8(canvas)

@@ -25,8 +25,9 @@ def test_travelling_wave_continues_as_the_wave():
     clip = travelling_wave()
     new, stats = synthesize_coherent(clip, 40, params=CoherentParams(patch=16, overlap=6))
     assert new.shape == (40, 48, 48, 1) and new.dtype == np.uint8
-    # every synthesized frame is one of the wave's own phases (the period is 8 frames)
-    d = ((new[:, None].astype(float) - clip[None, :8].astype(float)) ** 2).mean(axis=(2, 3, 4))
+    # every synthesized frame after the junction's forecast is one of the wave's own phases (period 8 frames)
+    p = CoherentParams()
+    d = ((new[p.hold + p.handover :, None].astype(float) - clip[None, :8].astype(float)) ** 2).mean(axis=(2, 3, 4))
     nearest = d.min(axis=1)
     # exact phases, apart from rounding, softened cuts and the odd cross-fade: RMS 5 of the wave's 180 levels at most
     assert np.median(nearest) < 1.0 and nearest.max() < 25.0

@@ -1,0 +1,288 @@
+"""The junction: the first synthesized frames forecast from the last source frames.
+
+The coherent renderer (:mod:`chaosynth.texture.coherent`) shows source
+moments.  At the clip's end the last frame has no successor, so every patch
+changes moment at once: the first synthesized frame is another moment, never
+the real next frame (held-out MSE at one step above persistence on every
+64x64 clip), and the junction is a frame jump.  Here the first frames are
+forecast instead, then handed over to the renderer's moments:
+
+* **forecast** (:class:`LocalModel`) — the increment of every pixel,
+  ``x[t+1] - x[t]``, predicted from its delay vector: the ``(2 r + 1)^2``
+  neighbourhood of the pixel in the last ``dim`` frames (``lag`` apart), by
+  least squares over every pixel and moment of the clip (a deterministic
+  sample of at most ``max_samples``).  The texture is stationary, so one
+  model serves every pixel and channel; forecasting is a few 3x3 filters per
+  frame.  The last frame's own detail is kept (no blur, no grain burst),
+  only its local motion is carried on.
+* **hand-over** (:func:`handover_weights`) — over ``handover`` frames the
+  output goes from the forecast to the renderer's frame, whose moments are
+  chosen to agree with the forecast (an extra overlap cost in the renderer,
+  :func:`forecast_cost`), so the two images that are blended are alike.
+
+Measured (BENCHMARKS.md, "Texture appearance", the junction): a
+Nadaraya-Watson average of the successors' increments of whole-frame
+neighbours (in a PCA state, lag and dimension of the clip) never beat
+persistence on the five 64x64 clips; per-pixel kernel neighbours of the same
+delay vectors beat it on four clips at one step but were 10-50x slower and
+worse than the least-squares fit, which is kept.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from chaosynth.errors import ParameterError
+
+__all__ = ["Junction", "LocalModel", "junction", "fit_local_model", "forecast_frames", "forecast_mismatch", "gradient", "gradient_targets",
+           "handover_weights", "match_gradient"]
+
+#: Neighbourhood radius, delay vector length and lag of the increment model (measured: BENCHMARKS.md).
+RADIUS = 1
+DIM = 2
+LAG = 1
+MAX_SAMPLES = 200_000
+RIDGE = 1e-3
+
+
+@dataclass(frozen=True)
+class LocalModel:
+    """Least-squares increment model on delay-embedded pixel neighbourhoods.
+
+    Attributes
+    ----------
+    kernels : np.ndarray [shape=(dim, 2 r + 1, 2 r + 1)] float32
+        Weights of the neighbourhood in frames t, t - lag, ...
+    bias : float
+    radius, dim, lag : int
+    residual : float
+        Mean squared one-step error of the fit on its own samples (grey levels squared).
+    """
+
+    kernels: np.ndarray
+    bias: float
+    radius: int
+    dim: int
+    lag: int
+    residual: float = 0.0
+
+    def step(self, history: list[np.ndarray]) -> np.ndarray:
+        """The next frame (float32, clipped to 0..255) after ``history`` (float32 (H, W, C) frames)."""
+        import cv2
+
+        x = history[-1]
+        inc = np.full(x.shape, self.bias, np.float32)
+        for j in range(self.dim):
+            f = history[-1 - j * self.lag]
+            for c in range(x.shape[-1]):
+                inc[..., c] += cv2.filter2D(np.ascontiguousarray(f[..., c]), cv2.CV_32F, self.kernels[j],
+                                            borderType=cv2.BORDER_REPLICATE)
+        return np.clip(x + inc, 0.0, 255.0)
+
+
+def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int = RADIUS, dim: int = DIM,
+                    lag: int = LAG, max_samples: int = MAX_SAMPLES, ridge: float = RIDGE) -> LocalModel:
+    """Fit :class:`LocalModel` on ``frames[: end + 1]`` (default all).
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)]
+    end : int, optional
+        Last frame the model may see (its increments up to ``end``).
+    radius, dim, lag : int
+    max_samples : int
+        Pixels (x moments x channels) the least squares uses at most: an
+        evenly strided sample of positions, the same for every call.
+    ridge : float
+        Tikhonov weight, relative to the mean diagonal of the normal matrix.
+
+    Returns
+    -------
+    LocalModel
+        Zero increments (persistence) when the clip is too short for one
+        delay vector with a successor.
+    """
+    for name, v in (("radius", radius), ("dim", dim), ("lag", lag), ("max_samples", max_samples)):
+        if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < (0 if name == "radius" else 1):
+            raise ParameterError(f"{name}: expected an integer >= {0 if name == 'radius' else 1}, got {v!r}")
+    t_all, h, w, c = frames.shape
+    end = t_all - 1 if end is None else int(end)
+    side = 2 * radius + 1
+    span = (dim - 1) * lag
+    moments = np.arange(span, end)  # t with a delay vector and a successor t + 1 <= end
+    n_feat = dim * side * side
+    if moments.size == 0:
+        return LocalModel(np.zeros((dim, side, side), np.float32), 0.0, radius, dim, lag)
+    # an even sample of positions (y, x) and moments, strided so that at most max_samples rows are used
+    per = max(1, max_samples // max(1, moments.size * c))
+    stride = max(1, int(np.ceil(np.sqrt(h * w / per))))
+    ys = np.arange(radius, h - radius, stride) if h > 2 * radius else np.array([h // 2])
+    xs = np.arange(radius, w - radius, stride) if w > 2 * radius else np.array([w // 2])
+    offs = [(dy, dx) for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1)]
+    ata = np.zeros((n_feat + 1, n_feat + 1))
+    aty = np.zeros(n_feat + 1)
+    yty, rows = 0.0, 0
+    yy, xx = np.meshgrid(ys, xs, indexing="ij")
+    for t in moments:
+        cols = []
+        for j in range(dim):
+            f = frames[t - j * lag].astype(np.float32)
+            for dy, dx in offs:
+                cols.append(f[np.clip(yy + dy, 0, h - 1), np.clip(xx + dx, 0, w - 1)].reshape(-1))
+        a = np.stack(cols + [np.ones_like(cols[0])], axis=1).astype(np.float64)
+        y = (frames[t + 1, yy, xx].astype(np.float64) - frames[t, yy, xx]).reshape(-1)
+        ata += a.T @ a
+        aty += a.T @ y
+        yty += float(y @ y)
+        rows += y.size
+    lam = ridge * float(np.mean(np.diag(ata)[:-1]))
+    ata[np.arange(n_feat), np.arange(n_feat)] += lam
+    coef = np.linalg.solve(ata, aty)
+    ata[np.arange(n_feat), np.arange(n_feat)] -= lam
+    residual = max(0.0, (yty - 2 * coef @ aty + coef @ ata @ coef) / max(1, rows))
+    kernels = coef[:-1].reshape(dim, side, side).astype(np.float32)
+    return LocalModel(kernels, float(coef[-1]), radius, dim, lag, float(residual))
+
+
+def forecast_frames(frames: np.ndarray, start: int, n: int, model: LocalModel | None = None) -> np.ndarray:
+    """``n`` frames after ``frames[start]``, each the previous one plus the predicted increment.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)]
+    start : int
+        The frame the forecast follows; the model is fitted on frames up to it.
+    n : int
+    model : LocalModel, optional
+
+    Returns
+    -------
+    np.ndarray [shape=(n, H, W, C)] float32, within 0..255
+    """
+    return _forecast(frames, start, n, model or fit_local_model(frames, end=start))
+
+
+def _forecast(frames: np.ndarray, start: int, n: int, model: LocalModel) -> np.ndarray:
+    need = (model.dim - 1) * model.lag
+    history = [frames[max(0, start - i)].astype(np.float32) for i in range(need, -1, -1)]
+    out = np.empty((n,) + frames.shape[1:], np.float32)
+    for k in range(n):
+        history.append(model.step(history))
+        history = history[-(need + 1):]
+        out[k] = history[-1]
+    return out
+
+
+@dataclass
+class Junction:
+    """The forecast frames of a junction and how the output is handed over from them.
+
+    Built by :func:`junction`; :meth:`blend` turns the renderer's frame ``k``
+    into the output frame ``k``.
+    """
+
+    forecast: np.ndarray  # (n, H, W, C) float32
+    weights: np.ndarray  # (n,) weight of the forecast per frame
+    targets: np.ndarray  # (n,) gradient of each output frame
+
+    def __len__(self) -> int:
+        return int(self.forecast.shape[0])
+
+    def blend(self, k: int, canvas: np.ndarray) -> np.ndarray:
+        """Output frame ``k``: the forecast and the renderer's ``canvas`` (float32 (H, W, C)) by
+        :attr:`weights`, its detail then brought to :attr:`targets` (:func:`match_gradient`)."""
+        w = float(self.weights[k])
+        return match_gradient(w * self.forecast[k] + (1 - w) * canvas, float(self.targets[k]))
+
+
+def junction(frames: np.ndarray, start: int, hold: int, handover: int) -> Junction:
+    """The forecast of ``hold + handover`` frames after ``start`` and its hand-over schedule.
+
+    The model is fitted on the frames up to ``start`` (:func:`fit_local_model`).
+    """
+    n = int(hold) + int(handover)
+    fc = forecast_frames(frames, start, n)
+    return Junction(fc, handover_weights(n, hold, handover), gradient_targets(frames, start, n))
+
+
+def handover_weights(n: int, hold: int, handover: int) -> np.ndarray:
+    """Weight of the forecast in output frames 0..n-1.
+
+    1 for the first ``hold`` frames, then falling linearly over ``handover``
+    frames (``handover / (handover + 1)``, ..., ``1 / (handover + 1)``), then 0.
+
+    >>> handover_weights(6, 1, 3).tolist()
+    [1.0, 0.75, 0.5, 0.25, 0.0, 0.0]
+    """
+    k = np.arange(n)
+    w = np.where(k < hold, 1.0, (handover - (k - hold)) / (handover + 1.0))
+    return np.clip(w, 0.0, 1.0).astype(np.float32)
+
+
+def forecast_mismatch(src: np.ndarray, cand: np.ndarray, box: tuple[int, int, int, int],
+                      target: np.ndarray) -> np.ndarray:
+    """Mean squared difference of each candidate moment's patch with the forecast, on every other pixel.
+
+    Parameters
+    ----------
+    src : np.ndarray [shape=(T, H, W, C)] uint8
+    cand : np.ndarray [shape=(n,)] int
+        Candidate source moments.
+    box : (y0, y1, x0, x1)
+    target : np.ndarray [shape=(H, W, C)] float32
+        The forecast frame.
+
+    Returns
+    -------
+    np.ndarray [shape=(n,)] float
+    """
+    y0, y1, x0, x1 = box
+    cpx = src[cand, y0:y1:2, x0:x1:2].astype(np.float32)
+    return ((cpx - target[None, y0:y1:2, x0:x1:2]) ** 2).mean(axis=(1, 2, 3))
+
+
+def gradient(frame: np.ndarray) -> float:
+    """Mean |dx| + mean |dy| of a frame (H, W, C), over pixels and channels (the grain figure's gradient)."""
+    f = frame.astype(np.float32, copy=False)
+    return float(np.abs(np.diff(f, axis=1)).mean() + np.abs(np.diff(f, axis=0)).mean())
+
+
+def gradient_targets(frames: np.ndarray, start: int, n: int) -> np.ndarray:
+    """Gradient each of ``n`` junction frames is brought to: from ``frames[start]``'s towards the clip's mean.
+
+    Linear in the frame index, reaching the mean (over at most 25 evenly
+    spread frames) one frame after the last junction frame, so the grain
+    neither jumps at the junction nor stays at an untypical last frame's.
+    """
+    t = frames.shape[0]
+    ref = float(np.mean([gradient(f) for f in frames[:: max(1, -(-t // 25))]]))
+    last = gradient(frames[start])
+    return (last + (ref - last) * (np.arange(1, n + 1) / (n + 1.0))).astype(np.float64)
+
+
+def match_gradient(frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14) -> np.ndarray:
+    """``frame`` with its detail (frame - Gaussian blur) scaled so that its gradient is ``target``.
+
+    The scale is found by bisection in [-1, 8] (-1: the blurred frame); the
+    result is clipped to 0..255.  A forecast is a conditional mean: it loses
+    the detail nobody can predict (grain of a 64x64 waterfall's first forecast
+    frame 0.58), and a blend of two moments loses some more; this restores
+    the detail the frame has, at the strength the texture has.
+    """
+    import cv2
+
+    f = frame.astype(np.float32, copy=False)
+    if target <= 0:
+        return f
+    blur = cv2.GaussianBlur(f, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(f.shape)
+    d = f - blur
+    lo, hi = -1.0, 8.0
+    for _ in range(iters):
+        m = 0.5 * (lo + hi)
+        if gradient(np.clip(f + m * d, 0.0, 255.0)) < target:
+            lo = m
+        else:
+            hi = m
+    return np.clip(f + 0.5 * (lo + hi) * d, 0.0, 255.0)
