@@ -4,28 +4,32 @@ The coherent renderer (:mod:`chaosynth.texture.coherent`) shows source
 moments.  At the clip's end the last frame has no successor, so every patch
 changes moment at once: the first synthesized frame is another moment, never
 the real next frame (held-out MSE at one step above persistence on every
-64x64 clip), and the junction is a frame jump.  Here the first frames are
-forecast instead, then handed over to the renderer's moments:
+64x64 clip).  Here the first frames continue the last ones instead, then hand
+over to the renderer's moments:
 
 * **forecast** (:class:`LocalModel`) — the increment of every pixel,
-  ``x[t+1] - x[t]``, predicted from its delay vector: the ``(2 r + 1)^2``
-  neighbourhood of the pixel in the last ``dim`` frames (``lag`` apart), by
-  least squares over every pixel and moment of the clip (a deterministic
-  sample of at most ``max_samples``).  The texture is stationary, so one
-  model serves every pixel and channel; forecasting is a few 3x3 filters per
-  frame.  The last frame's own detail is kept (no blur, no grain burst),
-  only its local motion is carried on.
-* **hand-over** (:func:`handover_weights`) — over ``handover`` frames the
-  output goes from the forecast to the renderer's frame, whose moments are
-  chosen to agree with the forecast (an extra overlap cost in the renderer,
-  :func:`forecast_cost`), so the two images that are blended are alike.
+  ``x[t+1] - x[t]``, predicted from its delay vector: its 3x3 neighbourhood
+  in the last two frames, by least squares over the clip's pixels and moments
+  (a deterministic sample), one model per colour channel.  Forecasting is a
+  few 3x3 filters per frame.
+* **junction frames** (:func:`junction`) — the forecast's low frequencies
+  (what it can predict), shown at the last frame's contrast, plus the last
+  frame's own detail (the forecast blurs what it cannot predict).  A
+  forecast that has lost half the last frame's contrast at its first step
+  (motion too fast for a 3x3 neighbourhood: the HD flame crop) is not used.
+* **hand-over** — the first ``hold`` output frames are the junction frames;
+  over ``handover`` more the output goes over to the renderer's frame, whose
+  moments meanwhile are chosen to agree with them (:func:`forecast_mismatch`
+  in the renderer's cost), so the two blended images are alike; every
+  junction frame's gradient is brought from the last frame's to the clip's
+  mean (:func:`gradient_targets`, :func:`match_gradient`), so a blend does not
+  soften it and an untypical last frame does not set the grain.
 
 Measured (BENCHMARKS.md, "Texture appearance", the junction): a
 Nadaraya-Watson average of the successors' increments of whole-frame
-neighbours (in a PCA state, lag and dimension of the clip) never beat
-persistence on the five 64x64 clips; per-pixel kernel neighbours of the same
-delay vectors beat it on four clips at one step but were 10-50x slower and
-worse than the least-squares fit, which is kept.
+neighbours (PCA state, the clip's lag and dimension) never beat persistence
+on the five 64x64 clips; per-pixel kernel neighbours of the same delay
+vectors were 10-50x slower and worse than the least-squares fit.
 """
 
 from __future__ import annotations
@@ -44,6 +48,10 @@ RADIUS = 1
 DIM = 2
 LAG = 1
 MAX_SAMPLES = 200_000
+BAND = 1.5  # sigma (pixels) below which a junction frame takes the forecast, above it the last frame
+REACH = 2  # junction frames over which the gradient goes from the last frame's to the clip's mean
+RESTORE_CAP = 2.0  # at most this gain on the forecast's low-frequency contrast
+MIN_KEEP = 0.5  # a forecast keeping less of the last frame's contrast at its first step is not used
 RIDGE = 1e-3
 
 
@@ -53,16 +61,16 @@ class LocalModel:
 
     Attributes
     ----------
-    kernels : np.ndarray [shape=(dim, 2 r + 1, 2 r + 1)] float32
-        Weights of the neighbourhood in frames t, t - lag, ...
-    bias : float
+    kernels : np.ndarray [shape=(C, dim, 2 r + 1, 2 r + 1)] float32
+        Weights of the neighbourhood in frames t, t - lag, ..., per channel.
+    bias : np.ndarray [shape=(C,)]
     radius, dim, lag : int
     residual : float
         Mean squared one-step error of the fit on its own samples (grey levels squared).
     """
 
     kernels: np.ndarray
-    bias: float
+    bias: np.ndarray
     radius: int
     dim: int
     lag: int
@@ -73,18 +81,18 @@ class LocalModel:
         import cv2
 
         x = history[-1]
-        inc = np.full(x.shape, self.bias, np.float32)
+        inc = np.broadcast_to(np.asarray(self.bias, np.float32), x.shape).copy()
         for j in range(self.dim):
             f = history[-1 - j * self.lag]
             for c in range(x.shape[-1]):
-                inc[..., c] += cv2.filter2D(np.ascontiguousarray(f[..., c]), cv2.CV_32F, self.kernels[j],
+                inc[..., c] += cv2.filter2D(np.ascontiguousarray(f[..., c]), cv2.CV_32F, self.kernels[c, j],
                                             borderType=cv2.BORDER_REPLICATE)
         return np.clip(x + inc, 0.0, 255.0)
 
 
 def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int = RADIUS, dim: int = DIM,
                     lag: int = LAG, max_samples: int = MAX_SAMPLES, ridge: float = RIDGE) -> LocalModel:
-    """Fit :class:`LocalModel` on ``frames[: end + 1]`` (default all).
+    """Fit :class:`LocalModel` on ``frames[: end + 1]`` (default all), each colour channel on its own.
 
     Parameters
     ----------
@@ -93,10 +101,10 @@ def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int =
         Last frame the model may see (its increments up to ``end``).
     radius, dim, lag : int
     max_samples : int
-        Pixels (x moments x channels) the least squares uses at most: an
+        Pixels x moments the least squares uses at most per channel: an
         evenly strided sample of positions, the same for every call.
     ridge : float
-        Tikhonov weight, relative to the mean diagonal of the normal matrix.
+        Tikhonov weight (towards persistence), relative to the features' mean variance.
 
     Returns
     -------
@@ -114,36 +122,45 @@ def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int =
     moments = np.arange(span, end)  # t with a delay vector and a successor t + 1 <= end
     n_feat = dim * side * side
     if moments.size == 0:
-        return LocalModel(np.zeros((dim, side, side), np.float32), 0.0, radius, dim, lag)
+        return LocalModel(np.zeros((c, dim, side, side), np.float32), np.zeros(c), radius, dim, lag)
     # an even sample of positions (y, x) and moments, strided so that at most max_samples rows are used
-    per = max(1, max_samples // max(1, moments.size * c))
+    per = max(1, max_samples // max(1, moments.size))
     stride = max(1, int(np.ceil(np.sqrt(h * w / per))))
     ys = np.arange(radius, h - radius, stride) if h > 2 * radius else np.array([h // 2])
     xs = np.arange(radius, w - radius, stride) if w > 2 * radius else np.array([w // 2])
     offs = [(dy, dx) for dy in range(-radius, radius + 1) for dx in range(-radius, radius + 1)]
-    ata = np.zeros((n_feat + 1, n_feat + 1))
-    aty = np.zeros(n_feat + 1)
-    yty, rows = 0.0, 0
+    ata = np.zeros((c, n_feat + 1, n_feat + 1))
+    aty = np.zeros((c, n_feat + 1))
+    yty, rows = np.zeros(c), 0
     yy, xx = np.meshgrid(ys, xs, indexing="ij")
     for t in moments:
         cols = []
         for j in range(dim):
             f = frames[t - j * lag].astype(np.float32)
             for dy, dx in offs:
-                cols.append(f[np.clip(yy + dy, 0, h - 1), np.clip(xx + dx, 0, w - 1)].reshape(-1))
-        a = np.stack(cols + [np.ones_like(cols[0])], axis=1).astype(np.float64)
-        y = (frames[t + 1, yy, xx].astype(np.float64) - frames[t, yy, xx]).reshape(-1)
-        ata += a.T @ a
-        aty += a.T @ y
-        yty += float(y @ y)
-        rows += y.size
-    lam = ridge * float(np.mean(np.diag(ata)[:-1]))
-    ata[np.arange(n_feat), np.arange(n_feat)] += lam
-    coef = np.linalg.solve(ata, aty)
-    ata[np.arange(n_feat), np.arange(n_feat)] -= lam
-    residual = max(0.0, (yty - 2 * coef @ aty + coef @ ata @ coef) / max(1, rows))
-    kernels = coef[:-1].reshape(dim, side, side).astype(np.float32)
-    return LocalModel(kernels, float(coef[-1]), radius, dim, lag, float(residual))
+                cols.append(f[np.clip(yy + dy, 0, h - 1), np.clip(xx + dx, 0, w - 1)].reshape(-1, c))
+        a = np.stack(cols + [np.ones_like(cols[0])], axis=2).astype(np.float64)  # (n, C, F + 1)
+        y = (frames[t + 1, yy, xx].astype(np.float64) - frames[t, yy, xx]).reshape(-1, c)
+        ata += np.einsum("ncf,ncg->cfg", a, a)
+        aty += np.einsum("ncf,nc->cf", a, y)
+        yty += (y * y).sum(axis=0)
+        rows += y.shape[0]
+    kernels = np.zeros((c, dim, side, side), np.float32)
+    bias = np.zeros(c)
+    res = 0.0
+    diag = np.arange(n_feat)
+    for ch in range(c):
+        m = ata[ch]
+        # Tikhonov weight relative to the features' variance (not their mean square, which the mean level dominates)
+        mean = m[-1, :-1] / rows
+        lam = ridge * max(1e-6, float(np.mean(np.diag(m)[:-1] / rows - mean ** 2))) * rows
+        m[diag, diag] += lam
+        coef = np.linalg.solve(m, aty[ch])
+        m[diag, diag] -= lam
+        res += max(0.0, float(yty[ch] - 2 * coef @ aty[ch] + coef @ m @ coef)) / rows
+        kernels[ch] = coef[:-1].reshape(dim, side, side)
+        bias[ch] = coef[-1]
+    return LocalModel(kernels, bias, radius, dim, lag, res / c)
 
 
 def forecast_frames(frames: np.ndarray, start: int, n: int, model: LocalModel | None = None) -> np.ndarray:
@@ -177,10 +194,10 @@ def _forecast(frames: np.ndarray, start: int, n: int, model: LocalModel) -> np.n
 
 @dataclass
 class Junction:
-    """The forecast frames of a junction and how the output is handed over from them.
+    """The junction frames and how the output is handed over from them.
 
     Built by :func:`junction`; :meth:`blend` turns the renderer's frame ``k``
-    into the output frame ``k``.
+    into the output frame ``k`` (for ``k < len(junction)``).
     """
 
     forecast: np.ndarray  # (n, H, W, C) float32
@@ -197,14 +214,64 @@ class Junction:
         return match_gradient(w * self.forecast[k] + (1 - w) * canvas, float(self.targets[k]))
 
 
-def junction(frames: np.ndarray, start: int, hold: int, handover: int) -> Junction:
-    """The forecast of ``hold + handover`` frames after ``start`` and its hand-over schedule.
+def junction(frames: np.ndarray, start: int, hold: int, handover: int, *, band: float = BAND,
+             reach: int = REACH, restore_cap: float = RESTORE_CAP, min_keep: float = MIN_KEEP) -> Junction:
+    """The junction frames after ``start`` and their hand-over schedule.
 
-    The model is fitted on the frames up to ``start`` (:func:`fit_local_model`).
+    Junction frame k = the low frequencies (Gaussian, sigma ``band``) of the
+    increment forecast k + 1 steps ahead (:func:`forecast_frames`, the model
+    fitted on the frames up to ``start``), their spread about the frame's
+    mean scaled back to the last frame's (at most ``restore_cap`` x), + the
+    high frequencies of the last frame.  The forecast is a conditional mean:
+    what it cannot predict it blurs into haze, and iterating a 3x3 fit grows
+    a fine cross-hatch (HD flame crop: gradient 7.6x the clip's at the 5th
+    step); its low frequencies carry the motion that can be predicted, the
+    last frame's detail is real.  The forecast's weight is the hand-over
+    schedule (:func:`handover_weights`) times the share of the last frame's
+    low-frequency contrast the forecast has kept (never rising again); 0
+    throughout when that share is below ``min_keep`` at the first step.
+
+    Parameters
+    ----------
+    frames : np.ndarray [shape=(T, H, W, C)] uint8
+    start : int
+        The last frame before the junction.
+    hold, handover : int
+    band, reach, restore_cap, min_keep
+        See the module's constants.
+
+    Returns
+    -------
+    Junction
     """
+    import cv2
+
     n = int(hold) + int(handover)
+    band = float(band)
     fc = forecast_frames(frames, start, n)
-    return Junction(fc, handover_weights(n, hold, handover), gradient_targets(frames, start, n))
+    keep = np.ones(n)
+    if band > 0 and n:
+        def low(f: np.ndarray) -> np.ndarray:
+            return cv2.GaussianBlur(f, (0, 0), band, borderType=cv2.BORDER_REPLICATE).reshape(f.shape)
+
+        last = frames[start].astype(np.float32)
+        detail = last - low(last)
+        spread_c = low(last).std(axis=(0, 1))
+        spread = max(1e-6, float(spread_c.mean()))
+        for k in range(n):
+            lf = low(fc[k])
+            # a forecast that has lost the last frame's contrast has regressed to the mean: hand over sooner
+            sd = lf.std(axis=(0, 1))
+            keep[k] = min(1.0, float(sd.mean()) / spread)
+            # what it keeps is shown at the last frame's contrast (no haze)
+            mu = lf.mean(axis=(0, 1))
+            lf = mu + (lf - mu) * np.minimum(restore_cap, spread_c / np.maximum(sd, 1e-6))
+            fc[k] = np.clip(lf + detail, 0.0, 255.0)
+    keep = np.minimum.accumulate(keep)
+    if n and keep[0] < min_keep:  # no skill from the first step (fast motion beyond the 3x3 model): no forecast
+        keep[:] = 0.0
+    weights = (handover_weights(n, hold, handover) * keep).astype(np.float32)
+    return Junction(fc, weights, gradient_targets(frames, start, n, reach))
 
 
 def handover_weights(n: int, hold: int, handover: int) -> np.ndarray:
@@ -249,17 +316,20 @@ def gradient(frame: np.ndarray) -> float:
     return float(np.abs(np.diff(f, axis=1)).mean() + np.abs(np.diff(f, axis=0)).mean())
 
 
-def gradient_targets(frames: np.ndarray, start: int, n: int) -> np.ndarray:
-    """Gradient each of ``n`` junction frames is brought to: from ``frames[start]``'s towards the clip's mean.
+def gradient_targets(frames: np.ndarray, start: int, n: int, reach: int = REACH) -> np.ndarray:
+    """Gradient each of ``n`` junction frames is brought to: from ``frames[start]``'s to the clip's mean.
 
     Linear in the frame index, reaching the mean (over at most 25 evenly
-    spread frames) one frame after the last junction frame, so the grain
-    neither jumps at the junction nor stays at an untypical last frame's.
+    spread frames) at junction frame ``reach - 1`` and staying there, so an
+    untypical last frame (the HD flame crop's: half the clip's mean
+    gradient) does not set the grain of the continuation, and it does not
+    change at once either.
     """
     t = frames.shape[0]
     ref = float(np.mean([gradient(f) for f in frames[:: max(1, -(-t // 25))]]))
     last = gradient(frames[start])
-    return (last + (ref - last) * (np.arange(1, n + 1) / (n + 1.0))).astype(np.float64)
+    reach = max(1, int(reach))
+    return (last + (ref - last) * np.minimum(1.0, np.arange(1, n + 1) / float(reach))).astype(np.float64)
 
 
 def match_gradient(frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14) -> np.ndarray:

@@ -53,7 +53,7 @@ def test_forecast_keeps_only_past_frames():
     b = forecast_frames(full[:30], 29, 3)  # the frames after start are never seen
     assert np.array_equal(a, b)
     m = fit_local_model(full, end=29)
-    assert m.kernels.shape == (2, 3, 3) and m.residual >= 0
+    assert m.kernels.shape == (1, 2, 3, 3) and m.bias.shape == (1,) and m.residual >= 0
 
 
 def test_short_clip_gives_persistence():
@@ -83,9 +83,19 @@ def test_match_gradient_reaches_the_target():
 def test_junction_schedule():
     clip = np.clip(np.rint(wave(40)), 0, 255).astype(np.uint8)
     jn = junction(clip, 39, 2, 3)
-    assert len(jn) == 5 and jn.weights.tolist() == [1.0, 1.0, 0.75, 0.5, 0.25]
-    # the grain ramps from the last frame's towards the clip's mean
-    assert jn.targets.shape == (5,)
+    # a wave moving a pixel a frame keeps its contrast under the forecast: the schedule, nearly untouched
+    assert len(jn) == 5
+    assert np.all(jn.weights <= handover_weights(5, 2, 3) + 1e-6)
+    assert np.allclose(jn.weights, [1.0, 1.0, 0.75, 0.5, 0.25], atol=0.03)
+    assert np.all(np.diff(jn.weights) <= 0)
+    # every wave frame has the same gradient: the targets are that gradient
+    assert np.allclose(jn.targets, gradient(clip[-1]), rtol=0.02)
+
+
+def test_unpredictable_clip_gets_no_forecast():
+    # white noise: the forecast regresses to the mean at once, so the renderer's moments are shown from frame 1
+    noise = np.random.default_rng(0).integers(0, 256, size=(40, 32, 32, 1)).astype(np.uint8)
+    assert np.all(junction(noise, 39, 2, 3).weights == 0)
 
 
 def test_coherent_junction_follows_the_real_continuation():
