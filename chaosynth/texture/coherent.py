@@ -128,6 +128,18 @@ class CoherentParams:
         (off-palette share on the HD flame crop 0.03% -> 2.1%), while
         elsewhere it removes the frame jumps of switching patches (flag crop:
         23 frames above the source's 99th percentile -> 0).
+    w_jump, jump_cap : float
+        The frame-change budget: while a frame is built, its change from the
+        previous output frame (mean absolute difference, the measure of
+        :func:`chaosynth.metrics.frame_jumps`) is predicted from the patches
+        placed so far (the rest at their typical change); a candidate that
+        would take it above ``jump_cap`` times the source's 99th-percentile
+        change costs ``w_jump`` per cap of excess, so a group of patches on
+        one track does not all change moment in one frame.
+    fade_needed : bool
+        Cross-fade a change of moment only where a cut would take the frame's
+        predicted change above the cap (the rest are cut, keeping the
+        source's grain); ``False``: fade every change.
     """
 
     patch: int | None = None
@@ -151,6 +163,9 @@ class CoherentParams:
     fade: int | None = None
     temperature: float = 0.1
     seed: int = 0
+    w_jump: float = 30.0
+    jump_cap: float = 0.5
+    fade_needed: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -169,10 +184,13 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature"):
+        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature",
+                     "w_jump", "jump_cap"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
+        if not isinstance(self.fade_needed, (bool, np.bool_)):
+            raise ParameterError(f"fade_needed: expected a boolean, got {self.fade_needed!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
@@ -313,6 +331,20 @@ def synthesize_coherent(
     # a track leaves the clip early enough to cross-fade from its last frames
     last_run = max(lo + 1, T - 1 - int(p.fade))
     kk = min(p.neighbours, n_sel)
+    budget = p.w_jump > 0 or (p.fade_needed and p.fade > 0)
+    if budget:
+        from chaosynth.metrics.jumps import frame_jumps
+
+        sj = frame_jumps(frames)
+        jump_typ = float(np.median(sj))
+        cap = jump_typ + p.jump_cap * (float(np.percentile(sj, 99)) - jump_typ)
+        sub_step = 2
+        # each patch's typical change from one source frame to the next (mean |d|, on every other pixel)
+        typ_step = np.zeros(n_p)
+        for i, (y0, y1, x0, x1) in enumerate(home):
+            if y1 > y0 and x1 > x0:
+                r = src[:, y0:y1:sub_step, x0:x1:sub_step].astype(np.float32)
+                typ_step[i] = float(np.median(np.abs(np.diff(r, axis=0)).mean(axis=(1, 2, 3))))
     switches = 0
     moments = np.zeros(n_new, np.int64)
     sigma = max(1.0, p.lowpass * overlap)
@@ -333,6 +365,10 @@ def synthesize_coherent(
         # pixels each patch adds to the frame (its box less what earlier patches cover)
         areas = np.array([max(0, y1 - y0) * max(0, x1 - x0) for (y0, y1, x0, x1) in boxes], np.float64)
         areas *= (H * W) / max(1.0, areas.sum())
+        use_budget = budget and k > 0
+        if use_budget:
+            prev_out = out[k - 1]
+            change = jump_typ  # predicted frame change: typical, plus what placed patches add beyond their typical
         for i, (y0, y1, x0, x1) in enumerate(boxes):
             hist = labels[i]
             prev = int(hist[now])
@@ -378,16 +414,46 @@ def synthesize_coherent(
                 share = (near + areas[i]) / (H * W)
                 cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
                 cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
+            if use_budget:
+                ys_, xs_ = slice(y0, y1, sub_step), slice(x0, x1, sub_step)
+                cp = src[cand, ys_, xs_].astype(np.float32)
+                sw_c = cand != prev + 1
+                if fade_left[i] > 0:
+                    a = fade_left[i] / (p.fade + 1.0)
+                    cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
+                can_fade = p.fade > 0 and prev + p.fade <= T - 1 and bool(sw_c.any())
+                d_c = np.abs(cp - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
+                est = change + areas[i] / (H * W) * (d_c - typ_step[i])
+                fade_c = np.zeros(cand.size, bool)
+                if can_fade:
+                    a = p.fade / (p.fade + 1.0)
+                    cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
+                    d_f = np.abs(cf - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
+                    est_f = change + areas[i] / (H * W) * (d_f - typ_step[i])
+                    # fade only where a cut would take the frame's change over the cap (or always)
+                    need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
+                    fade_c[sw_c] = need
+                    d_c[sw_c] = np.where(need, d_f, d_c[sw_c])
+                    est[sw_c] = np.where(need, est_f, est[sw_c])
+                cost += p.w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
             if p.temperature > 0:
                 cost -= p.temperature * rng.gumbel(size=cost.size)
-            c = int(cand[int(np.argmin(cost))])  # ties: the earliest moment
+            ci = int(np.argmin(cost))
+            c = int(cand[ci])  # ties: the earliest moment
+            if use_budget:
+                change += areas[i] / (H * W) * (float(d_c[ci]) - typ_step[i])
+                do_fade = bool(fade_c[ci])
+            else:
+                do_fade = True
             labels[i, now + 1] = c
             if c != prev + 1:
                 switches += 1
                 # cross-fade from the old track while it still runs; an old track at the
                 # clip's end has no next frame, so that switch (e.g. at the junction) is a cut
-                if p.fade > 0 and prev + 1 + p.fade <= T - 1:
+                if do_fade and p.fade > 0 and prev + p.fade <= T - 1:
                     fade_from[i], fade_left[i] = prev + 1, p.fade
+                else:
+                    fade_left[i] = 0
             else:
                 fade_from[i] += 1
             piece = src[c, y0:y1, x0:x1].astype(np.float32)

@@ -63,7 +63,8 @@ def test_random_noise_video_is_not_replayed():
 
 
 @pytest.mark.parametrize("bad", [dict(patch=0), dict(patch=10, overlap=10), dict(w_seam=-1), dict(share_cap=1.0),
-                                 dict(neighbours=0), dict(lag=True), dict(soften=float("nan"))])
+                                 dict(neighbours=0), dict(lag=True), dict(soften=float("nan")),
+                                 dict(w_jump=-1), dict(jump_cap=float("inf")), dict(fade_needed="yes")])
 def test_bad_settings_name_the_setting(bad):
     with pytest.raises(ParameterError) as err:
         CoherentParams(**bad)
@@ -142,3 +143,49 @@ def test_smooth_cut_finds_a_straight_cheap_column():
     m = cut_mask(np.zeros((20, 9, 1), np.float32), np.zeros((20, 9, 1), np.float32),
                  np.ones((20, 9), bool) & (np.arange(9) < 8)[None, :], soften=0, exact=False)
     assert m.shape == (20, 9)
+
+
+def _drifting_field(t=40, size=32, seed=3):
+    """Smooth noise sliding a pixel a frame: consecutive frames alike, distant moments unlike."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    field = cv2.GaussianBlur(rng.normal(size=(size, size + t)).astype(np.float32), (0, 0), 3)
+    field = (field - field.min()) / (field.max() - field.min()) * 200 + 28
+    return np.stack([field[:, k : k + size] for k in range(t)]).astype(np.uint8)[..., None]
+
+
+def _in_source(frame, clip):
+    return any(np.array_equal(frame, s) for s in clip)
+
+
+def test_a_change_of_moment_fades_where_a_cut_would_jump():
+    # one patch covering the frame: a change of moment replaces the whole frame by a distant one.
+    # Cut, that is a jump of several source steps; a 2-frame cross-fade spreads it over 3 frames
+    from chaosynth.metrics import frame_jumps
+
+    clip = _drifting_field()
+    one = dict(patch=32, overlap=0, jitter=False)
+    cut, _ = synthesize_coherent(clip, 80, params=CoherentParams(fade=0, **one))
+    faded, stats = synthesize_coherent(clip, 80, params=CoherentParams(**one))
+    assert stats["switch_rate"] > 0.05  # the single track has to leave the clip's end again and again
+    j_cut = frame_jumps(np.concatenate([clip[-1:], cut]))[1:]  # after the junction
+    j_fade = frame_jumps(np.concatenate([clip[-1:], faded]))[1:]
+    assert j_fade.max() < 0.6 * j_cut.max()
+    assert sum(not _in_source(f, clip) for f in faded) > 0  # the blends are there
+
+
+def test_a_change_that_stays_under_the_cap_is_cut():
+    # independent noise frames with a bright flash every 6th: the source's own large steps (its 99th
+    # percentile) are the flashes, while a change of moment between two noise frames is as large as an
+    # ordinary step, under the cap: such changes are cut (the frame stays a source frame), not faded
+    rng = np.random.default_rng(3)
+    clip = rng.integers(88, 168, size=(48, 32, 32, 1)).astype(np.int64)
+    clip[::6] += 80
+    clip = clip.astype(np.uint8)
+    one = dict(patch=32, overlap=0, jitter=False)
+    needed, _ = synthesize_coherent(clip, 160, params=CoherentParams(**one))
+    always, _ = synthesize_coherent(clip, 160, params=CoherentParams(fade_needed=False, **one))
+    blends_needed = sum(not _in_source(f, clip) for f in needed)
+    blends_always = sum(not _in_source(f, clip) for f in always)
+    assert blends_always > 10 and blends_needed <= 0.5 * blends_always
