@@ -17,17 +17,23 @@ Here the same ingredients choose *which source moment* each patch shows:
 3. **choice** — among their successors, the patch's own next moment and the
    moments its left and upper neighbours just took, the one of least
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
-   + w_share * [too much of the frame already shows it]`` less a seeded
-   Gumbel draw (``temperature``): the transition term is the delay-space
-   distance of the candidate's predecessor to the history (zero when the
-   patch continues its track), the mismatch is the squared difference with
-   what is already placed in the overlap.  No stalls or short back-steps;
-   a track leaves the clip's end early enough to fade;
+   + w_share * [too much of the frame already shows it] + w_jump * [the
+   frame's change above its cap]`` less a seeded Gumbel draw
+   (``temperature``): the transition term is the delay-space distance of the
+   candidate's predecessor to the history (zero when the patch continues its
+   track), the mismatch is the squared difference with what is already
+   placed in the overlap, the frame's change is predicted from the previous
+   output frame (every patch continuing, corrected by each choice made), so
+   that a group of patches on one track does not all change moment in the
+   same frame.  No stalls or short back-steps; a track leaves the clip's end
+   early enough to fade;
 4. **render** — the chosen moment's pixels, joined to the placed ones along a
    low-error cut and corrected by the low frequencies of a feathered
    composite (:mod:`chaosynth.texture.seams`); a patch that changes moment
-   cross-fades from its old track for a couple of frames unless blending
-   moments leaves the clip's palette (flames).  The grid drifts by a pixel
+   cross-fades from its old track for a couple of frames where a cut would
+   take the frame's change over the cap (the other changes are cut, which
+   keeps the source's grain), unless blending moments leaves the clip's
+   palette (flames).  The grid drifts by a pixel
    a frame, back and forth over one stride, so that no cut stays on one line;
    pixels no source moment changes are kept exactly.
 
@@ -368,7 +374,19 @@ def synthesize_coherent(
         use_budget = budget and k > 0
         if use_budget:
             prev_out = out[k - 1]
-            change = jump_typ  # predicted frame change: typical, plus what placed patches add beyond their typical
+            # predicted frame change: every patch continuing its track (a patch at the clip's end at its
+            # typical step); each placed patch then adds what its choice changes beyond that
+            base_d = typ_step.copy()
+            for j, (b0, b1, c0, c1) in enumerate(boxes):
+                nxt = int(labels[j, now]) + 1
+                if b1 > b0 and c1 > c0 and nxt <= last_run:
+                    ys_, xs_ = slice(b0, b1, sub_step), slice(c0, c1, sub_step)
+                    cp = src[nxt, ys_, xs_].astype(np.float32)
+                    if fade_left[j] > 0:
+                        a = fade_left[j] / (p.fade + 1.0)
+                        cp = (1 - a) * cp + a * src[int(fade_from[j]) + 1, ys_, xs_]
+                    base_d[j] = float(np.abs(cp - prev_out[ys_, xs_]).mean())
+            change = float(areas @ base_d) / (H * W)
         for i, (y0, y1, x0, x1) in enumerate(boxes):
             hist = labels[i]
             prev = int(hist[now])
@@ -423,13 +441,13 @@ def synthesize_coherent(
                     cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
                 can_fade = p.fade > 0 and prev + p.fade <= T - 1 and bool(sw_c.any())
                 d_c = np.abs(cp - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
-                est = change + areas[i] / (H * W) * (d_c - typ_step[i])
+                est = change + areas[i] / (H * W) * (d_c - base_d[i])
                 fade_c = np.zeros(cand.size, bool)
                 if can_fade:
                     a = p.fade / (p.fade + 1.0)
                     cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
                     d_f = np.abs(cf - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
-                    est_f = change + areas[i] / (H * W) * (d_f - typ_step[i])
+                    est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
                     # fade only where a cut would take the frame's change over the cap (or always)
                     need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
                     fade_c[sw_c] = need
@@ -441,7 +459,7 @@ def synthesize_coherent(
             ci = int(np.argmin(cost))
             c = int(cand[ci])  # ties: the earliest moment
             if use_budget:
-                change += areas[i] / (H * W) * (float(d_c[ci]) - typ_step[i])
+                change += areas[i] / (H * W) * (float(d_c[ci]) - base_d[i])
                 do_fade = bool(fade_c[ci])
             else:
                 do_fade = True
