@@ -344,8 +344,8 @@ def synthesize_coherent(
         sj = frame_jumps(frames)
         jump_typ = float(np.median(sj))
         cap = jump_typ + p.jump_cap * (float(np.percentile(sj, 99)) - jump_typ)
-        sub_step = 2
-        # each patch's typical change from one source frame to the next (mean |d|, on every other pixel)
+        sub_step = max(2, patch // 24)  # the budget samples at most about 24 x 24 pixels of a patch
+        # each patch's typical change from one source frame to the next (mean |d|, on the sampled pixels)
         typ_step = np.zeros(n_p)
         for i, (y0, y1, x0, x1) in enumerate(home):
             if y1 > y0 and x1 > x0:
