@@ -137,11 +137,15 @@ class CoherentParams:
     w_jump, jump_cap : float
         The frame-change budget: while a frame is built, its change from the
         previous output frame (mean absolute difference, the measure of
-        :func:`chaosynth.metrics.frame_jumps`) is predicted from the patches
-        placed so far (the rest at their typical change); a candidate that
-        would take it above ``jump_cap`` times the source's 99th-percentile
-        change costs ``w_jump`` per cap of excess, so a group of patches on
-        one track does not all change moment in one frame.
+        :func:`chaosynth.metrics.frame_jumps`) is predicted from every patch
+        continuing its track, corrected by each choice made (on about 24 x 24
+        sampled pixels of a patch); a candidate that would take it above the
+        cap — the source's median change plus ``jump_cap`` times the way from
+        there to its 99th percentile — costs ``w_jump`` per cap of excess, so a
+        group of patches on one track does not all change moment in one
+        frame (goldenlines: 12 frames above the source's 99th percentile ->
+        the junction only, with the fades; BENCHMARKS.md, "How the frame
+        jumps were removed").
     fade_needed : bool
         Cross-fade a change of moment only where a cut would take the frame's
         predicted change above the cap (the rest are cut, keeping the
