@@ -116,7 +116,7 @@ def laser():
                 if label.startswith("kernel (default)"):
                     pers[h].append(x[o - 1, 0] - x[o + h - 1, 0])
         r = {h: np.sqrt(np.mean(np.square(err[h]))) / sd for h in err}
-        print(f"| {label} | {p.layout_.lags[0]}, {p.layout_.dims[0]} | {r[1]:.3f} | {r[10]:.3f} |")
+        print(f"| {label} | {p.summary().layout.lags[0]}, {p.summary().layout.dims[0]} | {r[1]:.3f} | {r[10]:.3f} |")
     r = {h: np.sqrt(np.mean(np.square(pers[h]))) / sd for h in pers}
     print(f"| persistence (repeat last value) | - | {r[1]:.3f} | {r[10]:.3f} |")
 

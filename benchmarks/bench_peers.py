@@ -170,7 +170,8 @@ def main():
         t_fit = time.perf_counter() - t0
         t0 = time.perf_counter()
         r = score(lambda h, s: m.forecast_from(h[:, None], s)[:, 0], xs, ntr, orig)
-        detail = f"lag {m.layout_.lags[0]}, dim {m.layout_.dims[0]}, N_n {m.neighbours_}, h {m.bandwidth_:g}"
+        ms = m.summary()
+        detail = f"lag {ms.layout.lags[0]}, dim {ms.layout.dims[0]}, N_n {ms.neighbours}, h {ms.bandwidth:g}"
         rows.append((label, detail, r, t_fit + time.perf_counter() - t0))
     r = score(lambda h, s: np.repeat(h[-1], s), xs, ntr, orig)
     rows.append(("persistence", "-", r, 0.0))

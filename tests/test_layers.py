@@ -18,7 +18,7 @@ PURE = (
 #: The numerical core imports nothing of chaosynth above it.
 CORE = ["embedding", "predict", "neighbours.py"]
 CORE_MAY_IMPORT = ("chaosynth.embedding", "chaosynth.predict", "chaosynth.neighbours", "chaosynth.errors",
-                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params")
+                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params", "chaosynth.periodicity")
 
 
 def _files(entries):

@@ -64,7 +64,7 @@ def _attractor(frames: np.ndarray, row: int, col: int):
     params = replace(presets.TEXTURE_PARAMS, method="kernel")
     try:
         model = params.build().fit(x)
-        if getattr(model, "layout_", None) is None:
+        if model.summary().layout is None:
             return None, box, "the patch is constant"
         steps = t
         model.forecast(steps)

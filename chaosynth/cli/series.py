@@ -109,19 +109,20 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     write_series(out, np.vstack([s.values, new]), s.names, header=s.has_header)
     summary = {"input": str(input), "output": str(out), "rows_in": int(s.values.shape[0]), "steps": steps,
                "method": params.method, "seconds": round(time.perf_counter() - t0, 3)}
-    est = getattr(model, "estimate_", None)
+    fitted = model.summary()
+    est = fitted.estimate
     if est is not None:
         summary["channels"] = [
             {"name": n, "lag": int(l), "dim": int(d)} for n, l, d in zip(s.names, est.lags, est.dims)
         ]
-        summary["neighbours"] = int(model.neighbours_) if getattr(model, "layout_", None) is not None else None
-        summary["bandwidth"] = float(model.bandwidth_) if getattr(model, "layout_", None) is not None else None
+        summary["neighbours"] = fitted.neighbours
+        summary["bandwidth"] = fitted.bandwidth
         summary["select"] = select
-        sel = getattr(model, "selection_", None)
+        sel = fitted.selection
         if sel is not None:
             summary["selection"] = sel.summary()
             info(selection_line(sel), quiet)
-        cap = getattr(model, "cap_", None)
+        cap = fitted.cap
         if cap is not None and cap.n_capped:
             summary["span_capped_channels"] = cap.n_capped
             info(f"note: embedding span capped at {cap.max_span} samples for {cap.n_capped} channel(s) (input is short)", quiet)

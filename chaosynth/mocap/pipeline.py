@@ -45,6 +45,8 @@ from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.params import PredictParams
+from chaosynth.predict import no_stall
+from chaosynth.predict.no_stall import loop_window  # noqa: F401 (re-exported)
 from chaosynth.validation import positive_float, positive_int
 
 __all__ = [
@@ -89,14 +91,15 @@ def _check_frames(n_input: int, n_total, start, what: str = "values") -> tuple[i
 
 
 def _model_stats(model, names: list[str]) -> dict:
-    """Embedding summary of a fitted predictor (kernel or baseline)."""
-    stats: dict = {"method": getattr(model, "name", type(model).__name__)}
-    est = getattr(model, "estimate_", None)
+    """Embedding summary of a fitted predictor (kernel or baseline), from its :meth:`summary`."""
+    summ = model.summary()
+    stats: dict = {"method": summ.method}
+    est = summ.estimate
     if est is None:
         return stats
-    active = getattr(model, "active_", ~est.constant)
+    active = ~est.constant if summ.active is None else summ.active
     lags, dims = est.lags[active], est.dims[active]
-    layout = getattr(model, "layout_", None)
+    layout = summ.layout
     if layout is not None:
         lags, dims = np.asarray(layout.lags), np.asarray(layout.dims)
     stats["channels_embedded"] = int(active.sum())
@@ -110,17 +113,17 @@ def _model_stats(model, names: list[str]) -> dict:
     if layout is not None:
         stats["embedding_width"] = int(layout.width)
         stats["embedding_span"] = int(layout.span)
-        stats["attractor_rows"] = int(model.cand_.shape[0])
-        stats["neighbours"] = int(model.neighbours_)
-        stats["bandwidth"] = float(model.bandwidth_)
-        cap = getattr(model, "cap_", None)
+        stats["attractor_rows"] = summ.attractor_rows
+        stats["neighbours"] = summ.neighbours
+        stats["bandwidth"] = summ.bandwidth
+        cap = summ.cap
         if cap is not None and cap.n_capped:
             stats["span_capped_channels"] = int(cap.n_capped)
-        if getattr(model, "no_stall", False):
-            stats["no_stall_window"] = int(model.stall_window)
-            stats["no_stall_memory"] = int(getattr(model, "stall_memory", 1))
-        if getattr(model, "loop_period_", None) is not None:
-            stats["loop_period_frames"] = round(float(model.loop_period_), 2)
+        if summ.no_stall:
+            stats["no_stall_window"] = summ.stall_window
+            stats["no_stall_memory"] = summ.stall_memory
+        if summ.loop_period is not None:
+            stats["loop_period_frames"] = round(float(summ.loop_period), 2)
     stats["per_channel"] = [
         {"name": n, "lag": int(lg), "dim": int(d)} for n, lg, d, a in zip(names, est.lags, est.dims, active) if a
     ]
@@ -268,74 +271,49 @@ def level_series(series: np.ndarray, names: list[str], anchor: int, detrend) -> 
     return out, [n for n, p in zip(names, pick) if p]
 
 
+#: Range of the loop rule's period search, seconds: 0.3 to 3 s holds a walk's stride.
+LOOP_SECONDS = (0.3, 3.0)
+
+
 def dominant_period(series: np.ndarray, fps: float) -> float:
     """Period (frames) of the highest autocorrelation peak between 0.3 and 3 s, averaged over channels; nan if none."""
-    from chaosynth.mocap.gait import gait_period
-
-    sd = series.std(axis=0)
-    z = series[:, sd > 0]
-    if z.shape[1] == 0 or len(z) < 8:
-        return float("nan")
-    return gait_period(z, fps) * fps
+    return no_stall.dominant_period(series, loop_periods(fps))
 
 
-def loop_window(period: float, n_rows: int) -> int | None:
-    """No-stall window that makes the model's loops as long as the training rows allow.
-
-    When the iterated state reaches the end of the training data it must jump
-    back to an earlier row of the same phase.  The nearest such row is one
-    period back, which turns the synthesis into a one-period limit cycle that
-    misses the cycle-to-cycle variety of the source.  Forbidding jumps of less
-    than ``(m - 1/2)`` periods, where ``m`` whole periods fit in the rows, sends
-    it back ``m`` periods instead.  Returns None when less than one period
-    fits, or the period is unknown.
-    """
-    if not np.isfinite(period) or period <= 1:
-        return None
-    m = int(np.floor((n_rows - 1) / period))
-    if m < 1:
-        return None
-    return max(2, int((m - 0.5) * period))
+def loop_periods(fps: float) -> tuple[float, float]:
+    """The kernel's ``loop_periods`` (frames) for a recording at ``fps``: :data:`LOOP_SECONDS`."""
+    return LOOP_SECONDS[0] * fps, LOOP_SECONDS[1] * fps
 
 
 def _options(model_options: dict | None) -> dict:
     return dict(MOCAP_MODEL_OPTIONS if model_options is None else model_options)
 
 
-def build_model(params: PredictParams, model_options: dict | None = None):
+def build_model(params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS):
     """A fresh predictor; ``model_options`` (extra kernel arguments) apply to the kernel method only.
 
-    The pipeline's own option ``loop`` (not a kernel argument) is left out; see
-    :func:`fit_series`.
+    With ``loop`` among them the kernel's loop rule searches the period
+    between 0.3 and 3 s at ``fps`` (:func:`loop_periods`) unless
+    ``loop_periods`` is given too.
     """
-    opts = {k: v for k, v in _options(model_options).items() if k != "loop"}
+    opts = _options(model_options)
     if params.method == "kernel" and opts:
+        if opts.get("loop"):
+            opts.setdefault("loop_periods", loop_periods(fps))
         return params.build(**opts)
     return params.build()
 
 
 def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS):
-    """Fit the model on ``series`` and apply the ``loop`` option of ``model_options``.
+    """Fit the model of ``params`` and ``model_options`` on ``series``.
 
-    ``loop=True`` sets the kernel's no-stall window by :func:`loop_window` from
-    the series' dominant period and the number of training rows, and its
-    memory to the embedding span plus one.
+    ``loop=True`` (the default, :data:`MOCAP_MODEL_OPTIONS`) is the kernel's
+    loop rule (:mod:`chaosynth.predict.no_stall`): the no-stall window is
+    set from the series' dominant period and the number of training rows so
+    that the model cycles through every whole stride, its memory to the
+    embedding span plus one.
     """
-    model = build_model(params, model_options).fit(series)
-    if _options(model_options).get("loop") and getattr(model, "layout_", None) is not None and hasattr(
-        model, "stall_window"
-    ):
-        period = dominant_period(series, fps)
-        model.loop_period_ = period
-        win = loop_window(period, model.cand_.shape[0])
-        if win is not None and model.cand_.shape[0] > win + model.neighbours_:
-            model.stall_window = win
-            model.no_stall = True
-            if hasattr(model, "stall_memory"):
-                # Remember the rows left behind until the state's delay
-                # coordinates no longer hold any of the history before the jump.
-                model.stall_memory = model.layout_.span + 1
-    return model
+    return build_model(params, model_options, fps=fps).fit(series)
 
 
 def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCAP_PARAMS, detrend=None,

@@ -8,11 +8,67 @@ model are interchangeable, so ``--method`` and ``evaluate`` need no special case
 
 from __future__ import annotations
 
-from typing import Callable, Protocol, runtime_checkable
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, Callable, Protocol, runtime_checkable
 
 import numpy as np
 
 from chaosynth.errors import ParameterError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from chaosynth.embedding.delay import CapReport, DelayLayout
+    from chaosynth.embedding.estimate import EmbeddingEstimate
+
+
+@dataclass(frozen=True, eq=False)
+class ModelSummary:
+    """What a fitted predictor chose, for the callers that report it (:meth:`Predictor.summary`).
+
+    Every field but ``method`` is None (``no_stall`` False) for a predictor
+    without a delay embedding (the baselines).
+
+    Attributes
+    ----------
+    method : str
+        The registered name (``"kernel"``, ``"lds"``, ...).
+    estimate : EmbeddingEstimate or None
+        Lag and dimension of every channel as estimated (or given), and which
+        channels are constant.
+    active : np.ndarray [shape=(C,)] bool or None
+        The channels embedded (those that move).
+    layout : DelayLayout or None
+        The embedding used for the active channels, after the span cap; None
+        when no channel moves.
+    cap : CapReport or None
+        How the span was capped for a short input (``n_capped`` channels changed).
+    attractor_rows : int or None
+        Training rows searched for neighbours.
+    neighbours, bandwidth : int, float or None
+        N_n and h as used (chosen by ``auto`` or skill selection when asked).
+    selection : SkillSelection or None
+        The evidence of ``select="skill"``.
+    no_stall : bool
+        Whether the no-stall guard is on (:mod:`chaosynth.predict.no_stall`).
+    stall_window, stall_memory : int or None
+        Its settings, as fitted (the loop rule sets them).
+    loop_period : float or None
+        Dominant period (samples) found by the loop rule; None without it
+        (``nan`` when the search found none).
+    """
+
+    method: str
+    estimate: EmbeddingEstimate | None = None
+    active: np.ndarray | None = None
+    layout: DelayLayout | None = None
+    cap: CapReport | None = None
+    attractor_rows: int | None = None
+    neighbours: int | None = None
+    bandwidth: float | None = None
+    selection: Any = None
+    no_stall: bool = False
+    stall_window: int | None = None
+    stall_memory: int | None = None
+    loop_period: float | None = None
 
 
 @runtime_checkable
@@ -27,6 +83,10 @@ class Predictor(Protocol):
         Return ``[shape=(steps, C)]`` new samples that continue the training
         series from frame ``start`` (default: the last frame, ``T - 1``), i.e.
         row 0 of the result is the prediction of frame ``start + 1``.
+    summary()
+        A :class:`ModelSummary` of what the fitted model chose (embedding,
+        neighbours, no-stall settings, ...), so that callers never read a
+        model's private state.
     """
 
     name: str
@@ -36,6 +96,19 @@ class Predictor(Protocol):
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:  # pragma: no cover
         ...
+
+    def summary(self) -> ModelSummary:  # pragma: no cover - protocol
+        ...
+
+
+class Baseline:
+    """Mixin of the predictors without a delay embedding: their :meth:`summary` names the method only."""
+
+    name: str
+
+    def summary(self) -> ModelSummary:
+        """A :class:`ModelSummary` with only ``method`` set."""
+        return ModelSummary(method=self.name)
 
 
 _REGISTRY: dict[str, Callable[..., Predictor]] = {}

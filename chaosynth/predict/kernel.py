@@ -34,7 +34,8 @@ from chaosynth.embedding.estimate import DIM_METHODS, EmbeddingEstimate, estimat
 from chaosynth.embedding.skill import MODEL_SELECT, SELECT_METHODS
 from chaosynth.errors import ParameterError
 from chaosynth.neighbours import pairwise_sq_dists, smallest_k
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import ModelSummary, check_start, check_steps, register
+from chaosynth.predict.no_stall import LOOP_PERIODS, NoStallGuard, dominant_period, loop_settings
 from chaosynth.validation import as_series, check_bool, check_seed, positive_float, positive_int, require_fitted
 
 KERNELS = ("gaussian", "epanechnikov")
@@ -146,6 +147,16 @@ def _scale_from(nn: np.ndarray, rows: np.ndarray) -> float:
     return s
 
 
+def _check_periods(periods) -> tuple[float, float]:
+    try:
+        lo, hi = (float(p) for p in periods)
+    except (TypeError, ValueError):
+        raise ParameterError(f"loop_periods: expected (shortest, longest) in samples, got {periods!r}") from None
+    if not 0 < lo < hi:
+        raise ParameterError(f"loop_periods: need 0 < shortest < longest, got {lo}, {hi}")
+    return lo, hi
+
+
 @register("kernel")
 class KernelPredictor:
     """Chaotic phase-space model: delay embedding + Nadaraya-Watson regression.
@@ -201,7 +212,8 @@ class KernelPredictor:
         weighted Gram matrix.
     no_stall : bool
         Forbid, at each step, the training rows from ``j - stall_window`` to
-        ``j``, where ``j`` is the dominant neighbour of the previous step.  On a
+        ``j``, where ``j`` is the dominant neighbour of the previous step
+        (:class:`chaosynth.predict.no_stall.NoStallGuard`).  On a
         trajectory that follows the training data the next dominant neighbour
         is ``j + 1`` and nothing changes; without the rule a state near the end
         of the training data keeps finding its own predecessor and freezes at a
@@ -213,6 +225,18 @@ class KernelPredictor:
         remembers (1: only the last one).  With a long ``stall_window`` (to
         force long loops through the training data) a larger memory keeps a
         state that has just jumped back from flipping to the rows it left.
+    loop : bool
+        The loop rule (:func:`chaosynth.predict.no_stall.loop_settings`),
+        applied in ``fit``: from the series' dominant period (searched within
+        ``loop_periods``) and the number of training rows, set the no-stall
+        window so that the state, at the end of the training data, jumps back
+        as many whole periods as the rows hold, and its memory to the embedding
+        span plus one (the fitted values are ``no_stall_``, ``stall_window_``,
+        ``stall_memory_``; the period ``loop_period_``).  Nothing changes when
+        less than one period fits or no period is found.
+    loop_periods : (float, float)
+        Shortest and longest period searched by the loop rule, in samples
+        (default 0.3 to 3 s at 120 Hz).
     select : {"mi-fnn", "skill"}
         How lags and dimensions are chosen when neither they nor ``estimate``
         are given: mutual information and FNN/Cao, or held-out forecast skill
@@ -253,6 +277,8 @@ class KernelPredictor:
         no_stall: bool = True,
         stall_window: int = 2,
         stall_memory: int = 1,
+        loop: bool = False,
+        loop_periods: tuple[float, float] = LOOP_PERIODS,
         seed: int = 0,
         select: str = MODEL_SELECT,
         select_options: dict | None = None,
@@ -286,7 +312,11 @@ class KernelPredictor:
         self.ridge = float(ridge)
         self.no_stall = check_bool(no_stall, "no_stall")
         self.stall_window = int(stall_window)
+        if self.stall_window < 0:
+            raise ParameterError(f"stall_window: must be >= 0, got {self.stall_window}")
         self.stall_memory = positive_int(stall_memory, "stall_memory")
+        self.loop = check_bool(loop, "loop")
+        self.loop_periods = _check_periods(loop_periods)
         self.seed = check_seed(seed)  # the kernel model is deterministic; kept so every predictor takes it
         if select not in SELECT_METHODS:
             raise ParameterError(f"select: must be one of {SELECT_METHODS}, got {select!r}")
@@ -297,7 +327,7 @@ class KernelPredictor:
         """The settings of the model itself (what skill selection fits for each candidate)."""
         names = ("neighbours", "bandwidth", "kernel", "univariate", "consistent", "pull", "auto", "standardize",
                  "clip", "max_span_fraction", "theiler", "branch", "local_linear", "ridge", "no_stall",
-                 "stall_window", "stall_memory", "seed")
+                 "stall_window", "stall_memory", "loop", "loop_periods", "seed")
         return {k: getattr(self, k) for k in names}
 
     # ------------------------------------------------------------------ fit
@@ -309,6 +339,9 @@ class KernelPredictor:
         self.x_ = x
         est = self.estimate
         self.selection_ = None
+        self.cap_ = None
+        self.loop_period_ = None
+        self.no_stall_, self.stall_window_, self.stall_memory_ = self.no_stall, self.stall_window, self.stall_memory
         k_fit, h_fit = self.neighbours, self.bandwidth
         if est is None and self.select == "skill":
             if self.lags is not None or self.dims is not None:
@@ -381,7 +414,46 @@ class KernelPredictor:
         self.bandwidth_ = h_fit
         if self.auto:
             self.neighbours_, self.bandwidth_, self.loo_table_ = self._tune()
+        if self.loop:
+            self._apply_loop_rule()
         return self
+
+    def _apply_loop_rule(self) -> None:
+        """Set the fitted no-stall settings by the loop rule (:mod:`chaosynth.predict.no_stall`)."""
+        self.loop_period_ = dominant_period(self.x_, self.loop_periods)
+        rule = loop_settings(self.loop_period_, self.cand_.shape[0], self.neighbours_, self.layout_.span)
+        if rule is not None:
+            self.no_stall_ = True
+            self.stall_window_, self.stall_memory_ = rule
+
+    def summary(self) -> ModelSummary:
+        """What the fitted model chose (:class:`~chaosynth.predict.base.ModelSummary`).
+
+        ``layout``, ``attractor_rows``, ``neighbours`` and ``bandwidth`` are None
+        when no channel moves (every forecast is the constant frame).
+
+        Raises
+        ------
+        ParameterError
+            Before :meth:`fit`.
+        """
+        require_fitted(self, "x_")
+        embedded = self.layout_ is not None
+        return ModelSummary(
+            method=self.name,
+            estimate=self.estimate_,
+            active=self.active_,
+            layout=self.layout_,
+            cap=self.cap_,
+            attractor_rows=int(self.cand_.shape[0]) if embedded else None,
+            neighbours=int(self.neighbours_) if embedded else None,
+            bandwidth=float(self.bandwidth_) if embedded else None,
+            selection=self.selection_,
+            no_stall=bool(self.no_stall_),
+            stall_window=int(self.stall_window_),
+            stall_memory=int(self.stall_memory_),
+            loop_period=self.loop_period_,
+        )
 
     def _tune(self):
         """Leave-one-out one-step error over the K x H grid (multivariate distances)."""
@@ -511,9 +583,10 @@ class KernelPredictor:
         traj = np.empty((steps, layout.width))
         ar = np.arange(layout.width)
         n_cand = self.cand_.shape[0]
-        stall = self.no_stall and not self.univariate and n_cand > self.stall_window + self.neighbours_
+        stall = self.no_stall_ and not self.univariate and NoStallGuard.applies(
+            n_cand, self.stall_window_, self.neighbours_)
+        guard = NoStallGuard(n_cand, self.stall_window_, self.stall_memory_, self.neighbours_) if stall else None
         banned = None
-        recent: list[int] = []
         for i in range(steps):
             idx, d2 = self._neighbours(z, banned)
             if not np.isfinite(d2).all():  # fewer admissible rows than neighbours
@@ -534,17 +607,8 @@ class KernelPredictor:
                 full = w @ prop
                 if self.local_linear and prop.shape[0] > 1:
                     full = full + self._local_linear(z, idx, w, prop, full)
-            if stall:
-                j = int(idx[np.argmax(w)])
-                if self.stall_memory == 1:
-                    banned = slice(max(j - self.stall_window, 0), j + 1)
-                else:
-                    recent = (recent + [j])[-self.stall_memory :]
-                    banned = np.zeros(n_cand, dtype=bool)
-                    for r in recent:
-                        banned[max(r - self.stall_window, 0) : r + 1] = True
-                    if n_cand - banned.sum() < self.neighbours_:  # too little left: the last one only
-                        banned = slice(max(j - self.stall_window, 0), j + 1)
+            if guard is not None:
+                banned = guard.step(int(idx[np.argmax(w)]))
             new = full[newest]
             if self.clip is not None:
                 np.clip(new, self.lo_, self.hi_, out=new)

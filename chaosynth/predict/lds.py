@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import Baseline, check_start, check_steps, register
 from chaosynth.predict.linear import PCABasis, pca_basis
 from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted
 
@@ -74,7 +74,7 @@ def clip_spectral_radius(a: np.ndarray, max_radius: float = 0.999) -> np.ndarray
 
 
 @register("lds")
-class LDSPredictor:
+class LDSPredictor(Baseline):
     """Doretto et al. (2003) dynamic-texture linear dynamical system.
 
     Parameters

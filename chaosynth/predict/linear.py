@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import Baseline, check_start, check_steps, register
 from chaosynth.validation import as_series, check_bool, check_seed, positive_int, require_fitted  # noqa: F401 (re-exported)
 
 __all__ = ["PCABasis", "pca_basis", "PCAARPredictor"]
@@ -131,7 +131,7 @@ def _ar_yule_walker(s: np.ndarray, order: int) -> tuple[np.ndarray, float]:
 
 
 @register("pca-ar")
-class PCAARPredictor:
+class PCAARPredictor(Baseline):
     """PCA + independent AR(p) per principal component (Liu et al.).
 
     Each frame is ``mean + sum_i s_i[t] * v_i``; every score ``s_i`` follows

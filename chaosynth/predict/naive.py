@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import Baseline, check_start, check_steps, register
 from chaosynth.validation import as_series, require_fitted
 
 __all__ = ["LoopPredictor", "LastFramePredictor"]
 
 
 @register("loop")
-class LoopPredictor:
+class LoopPredictor(Baseline):
     """Cyclic repetition of the training clip.
 
     ``forecast(steps, start=s)[k] == x[(s + 1 + k) % T]``.
@@ -52,7 +52,7 @@ class LoopPredictor:
 
 
 @register("last")
-class LastFramePredictor:
+class LastFramePredictor(Baseline):
     """Zero-velocity forecast: every row equals frame ``start``.
 
     Attributes (after fit)

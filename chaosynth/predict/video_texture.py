@@ -31,7 +31,7 @@ from math import comb
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import Baseline, check_start, check_steps, register
 from chaosynth.validation import as_series, check_bool, check_seed, positive_float, require_fitted
 
 __all__ = ["VideoTexturePredictor", "frame_distances", "filter_distances"]
@@ -109,7 +109,7 @@ def _future_costs(cost: np.ndarray, alpha: float, max_iter: int = 200) -> np.nda
 
 
 @register("video-texture")
-class VideoTexturePredictor:
+class VideoTexturePredictor(Baseline):
     """Schödl et al. (2000) video textures: a random walk over the source frames.
 
     Parameters

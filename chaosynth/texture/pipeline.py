@@ -75,12 +75,13 @@ def synthesize_patch(task: PatchTask) -> tuple[int, np.ndarray, dict]:
     model.fit(x)
     new = model.forecast(task.n_new, start=task.start)
     stats = {"seconds": time.perf_counter() - t0}
-    est = getattr(model, "estimate_", None)
+    fitted = model.summary()
+    est = fitted.estimate
     if est is not None:
         stats["lags"] = np.bincount(est.lags[~est.constant], minlength=1).tolist() if (~est.constant).any() else []
         stats["dims"] = np.bincount(est.dims[~est.constant], minlength=1).tolist() if (~est.constant).any() else []
         stats["constant"] = int(est.constant.sum())
-        cap = getattr(model, "cap_", None)
+        cap = fitted.cap
         stats["capped"] = int(cap.n_capped) if cap is not None else 0
     return task.index, new.reshape(task.n_new, h, w, c).astype(np.float32), stats
 

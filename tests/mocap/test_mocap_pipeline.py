@@ -259,3 +259,19 @@ def test_every_shared_walk_meets_the_long_synthesis_targets(shared_data, trial):
     failed = [k for k, ok in r["passed"].items() if not ok]
     assert not failed, (failed, {k: r[k] for k in ("skating_synth", "skating_source", "std_ratio_min",
                                                      "std_ratio_fail_fraction", "channel_jump_ratio")})
+
+
+def test_fit_series_applies_the_kernels_loop_rule():
+    from chaosynth.mocap.pipeline import MOCAP_MODEL_OPTIONS, MOCAP_PARAMS, dominant_period, fit_series
+
+    fps = 120.0
+    t = np.arange(420) / fps
+    x = np.column_stack([np.sin(2 * np.pi * t / 1.1 + k) + 0.2 * np.sin(4 * np.pi * t / 1.1) for k in range(4)])
+    x = x + 0.01 * np.random.default_rng(1).standard_normal(x.shape)
+    summ = fit_series(x, MOCAP_PARAMS, MOCAP_MODEL_OPTIONS, fps=fps).summary()
+    period = dominant_period(x, fps)
+    assert summ.loop_period == period and abs(period - 132) < 3
+    assert (summ.no_stall, summ.stall_window, summ.stall_memory) == (
+        True, loop_window(period, summ.attractor_rows), summ.layout.span + 1)
+    plain = fit_series(x, MOCAP_PARAMS, {"max_span_fraction": 0.03}, fps=fps).summary()
+    assert plain.loop_period is None and plain.stall_window == MOCAP_PARAMS.build().stall_window

@@ -119,3 +119,169 @@ def test_forecast_before_fit_is_the_projects_error():
         model.forecast(3)
     with pytest.raises(ParameterError, match="not fitted"):
         model.forecast_from(np.zeros((10, 1)), 3)
+
+
+# ------------------------------------------------------------------ summary()
+def test_summary_reports_the_fitted_embedding():
+    from chaosynth.predict.base import ModelSummary
+
+    s = paper_signals()["sine"]
+    x = np.column_stack([s, np.full(len(s), 3.0)])[:200]
+    p = make_predictor("kernel", lags=[3, 2, 1], dims=[4, 3, 2], neighbours=5, bandwidth=0.75).fit(x)
+    summ = p.summary()
+    assert isinstance(summ, ModelSummary) and summ.method == "kernel"
+    assert summ.estimate.lags.tolist() == [3, 2, 1] and summ.estimate.dims.tolist() == [4, 3, 1]  # constant: d 1
+    assert summ.estimate.constant.tolist() == [False, False, True]
+    assert summ.active.tolist() == [True, True, False]  # the constant channel is carried
+    assert summ.layout.lags.tolist() == [3, 2] and summ.layout.dims.tolist() == [4, 3]
+    assert (summ.layout.width, summ.layout.span) == (7, 9)
+    assert summ.attractor_rows == 200 - 9 - 1  # rows with a successor
+    assert (summ.neighbours, summ.bandwidth) == (5, 0.75)
+    assert summ.cap.n_capped == 0 and summ.selection is None
+    assert (summ.no_stall, summ.stall_window, summ.stall_memory, summ.loop_period) == (True, 2, 1, None)
+
+
+def test_summary_of_a_short_input_reports_the_span_cap():
+    s = paper_signals()["sine"][:40]
+    summ = make_predictor("kernel", lags=5, dims=6).fit(s).summary()
+    assert summ.cap.n_capped == 2 and summ.layout.span <= summ.cap.max_span < 25
+
+
+def test_summary_of_a_constant_input_has_no_layout():
+    summ = make_predictor("kernel").fit(np.ones((50, 2))).summary()
+    assert summ.layout is None and summ.neighbours is None and summ.attractor_rows is None
+    assert not summ.active.any()
+
+
+def test_summary_before_fit_is_the_projects_error():
+    with pytest.raises(ParameterError, match="not fitted"):
+        make_predictor("kernel").summary()
+
+
+def test_baselines_summarise_their_method_only():
+    x = paper_signals()["sine"][:100]
+    for name in ("loop", "last", "lds", "pca-ar", "video-texture"):
+        summ = make_predictor(name).fit(x).summary()
+        assert summ.method == name and summ.estimate is None and summ.layout is None and not summ.no_stall
+
+
+# ------------------------------------------------------------------ loop rule
+def _walk(n=420, fps=120.0, seed=0):
+    """Six channels of a stride of about 1.1 s whose phase and amplitude wander (no two cycles equal)."""
+    rng = np.random.default_rng(seed)
+    t = np.arange(n) / fps
+    ph = 2 * np.pi * t / 1.1 + 0.05 * np.cumsum(rng.standard_normal(n)) / np.sqrt(fps)
+    amp = 1 + 0.1 * np.sin(2 * np.pi * t / 2.9)
+    x = np.column_stack([amp * np.sin(ph + k) + 0.3 * np.sin(2 * ph + 0.5 * k) for k in range(6)])
+    return x + 0.01 * rng.standard_normal((n, 6))
+
+
+def _mocap_kernel_options():
+    from chaosynth import presets
+
+    return dict(presets.MOCAP_PARAMS.kernel_options(), max_span_fraction=0.03)
+
+
+def test_loop_option_equals_the_old_post_fit_rewrite():
+    """loop=True gives the bytes of the rule mocap.pipeline.fit_series used to apply after fit."""
+    from chaosynth.mocap.gait import gait_period
+    from chaosynth.predict.no_stall import loop_window
+
+    x, fps, opts = _walk(), 120.0, _mocap_kernel_options()
+    looped = make_predictor("kernel", loop=True, **opts).fit(x)
+    plain = make_predictor("kernel", **opts).fit(x)
+    # the old rule: period from the moving columns (0.3-3 s), window by loop_window, memory span + 1
+    period = gait_period(x[:, x.std(axis=0) > 0], fps) * fps
+    ps = plain.summary()
+    win = loop_window(period, ps.attractor_rows)
+    assert win is not None and ps.attractor_rows > win + ps.neighbours
+    rewritten = make_predictor("kernel", **dict(opts, no_stall=True, stall_window=win,
+                                                stall_memory=ps.layout.span + 1)).fit(x)
+    fa, fb = looped.forecast(800), rewritten.forecast(800)
+    assert fa.tobytes() == fb.tobytes()
+    summ = looped.summary()
+    assert (summ.no_stall, summ.stall_window, summ.stall_memory) == (True, win, ps.layout.span + 1)
+    assert summ.loop_period == pytest.approx(period, rel=1e-12) and abs(summ.loop_period - 132) < 3
+    assert np.abs(fa - plain.forecast(800)).max() > 0.05  # the rule changes the continuation
+    # the constructor settings are left as given
+    assert (looped.no_stall, looped.stall_window, looped.stall_memory) == (True, 2, 1)
+
+
+def test_loop_option_without_a_whole_period_changes_nothing():
+    x, opts = _walk(n=120), _mocap_kernel_options()  # 120 frames: less than one 132-frame stride
+    looped = make_predictor("kernel", loop=True, loop_periods=(125.0, 360.0), **opts).fit(x)
+    plain = make_predictor("kernel", **opts).fit(x)
+    summ = looped.summary()
+    assert (summ.stall_window, summ.stall_memory) == (2, 1) and np.isnan(summ.loop_period)
+    np.testing.assert_array_equal(looped.forecast(200), plain.forecast(200))
+
+
+@pytest.mark.parametrize("value", [(3.0,), (5.0, 2.0), "ab", (0.0, 10.0)])
+def test_loop_periods_are_checked(value):
+    with pytest.raises(ParameterError, match="loop_periods"):
+        make_predictor("kernel", loop_periods=value)
+
+
+def test_loop_and_stall_window_are_checked():
+    with pytest.raises(ParameterError, match="loop"):
+        make_predictor("kernel", loop="yes")
+    with pytest.raises(ParameterError, match="stall_window"):
+        make_predictor("kernel", stall_window=-1)
+
+
+# ------------------------------------------------------------------ branch, consistent=False
+def _two_futures(seed=0):
+    """State 0.5 is followed by 1.0 in half the cycles and by 0.0 in the other half."""
+    rng = np.random.default_rng(seed)
+    base = np.tile([0.5, 1.0, 0.5, 0.0], 60)
+    x = (base + 0.002 * rng.standard_normal(base.size))[:, None]
+    starts = [i for i in range(len(x) - 1) if base[i] == 0.5][-10:]
+    return x, starts
+
+
+def test_branch_keeps_to_one_future():
+    x, starts = _two_futures()
+    opts = dict(lags=1, dims=1, standardize="none", clip=None, no_stall=False, bandwidth=400.0)
+    one = make_predictor("kernel", branch=True, **opts).fit(x)
+    blend = make_predictor("kernel", branch=False, **opts).fit(x)
+    p1 = np.array([one.forecast(1, start=s)[0, 0] for s in starts])
+    p0 = np.array([blend.forecast(1, start=s)[0, 0] for s in starts])
+    # with branch every prediction is one of the two futures ...
+    assert np.all(np.minimum(np.abs(p1), np.abs(p1 - 1.0)) < 0.02)
+    # ... without it the neighbours of both futures are averaged into values neither produces
+    assert np.sum(np.minimum(np.abs(p0), np.abs(p0 - 1.0)) > 0.2) >= 3
+
+
+def test_branch_changes_nothing_when_the_futures_agree():
+    t = np.arange(200)  # a whole-sample period: the neighbours are exact repeats, their proposals equal
+    s = np.stack([np.sin(2 * np.pi * t / 25), np.cos(2 * np.pi * t / 25)], 1)
+    a = make_predictor("kernel", branch=True).fit(s).forecast(100)
+    b = make_predictor("kernel", branch=False).fit(s).forecast(100)
+    np.testing.assert_allclose(a, b, atol=1e-12)
+
+
+def test_consistent_rows_are_delayed_copies_and_free_rows_are_not():
+    from signals import henon_x
+
+    x = henon_x(400)[:, None]
+    opts = dict(lags=1, dims=3, standardize="none", no_stall=False)
+    cons = make_predictor("kernel", consistent=True, **opts).fit(x)
+    free = make_predictor("kernel", consistent=False, **opts).fit(x)
+    fc, ff = cons.forecast(30), free.forecast(30)
+    mean = x.mean()
+    # consistent: every state row is (f[i-2], f[i-1], f[i]) of the forecast itself
+    np.testing.assert_allclose(cons.trajectory_[2:], np.column_stack([fc[:-2, 0], fc[1:-1, 0], fc[2:, 0]]) - mean,
+                               atol=1e-12)
+    # free (the paper's iteration): the newest coordinate is the forecast, the older ones are predicted too
+    np.testing.assert_allclose(free.trajectory_[:, -1], ff[:, 0] - mean, atol=1e-12)
+    older = np.column_stack([ff[:-2, 0], ff[1:-1, 0]]) - mean
+    assert np.abs(free.trajectory_[2:, :2] - older).max() > 1e-3
+    # both follow the map for the first step (same neighbours, same row)
+    assert abs(fc[0, 0] - ff[0, 0]) < 1e-12
+
+
+def test_free_rows_replay_a_whole_period():
+    t = np.arange(300)
+    s = np.stack([np.sin(2 * np.pi * t / 25), np.cos(2 * np.pi * t / 25)], 1)
+    f = make_predictor("kernel", consistent=False).fit(s[:150]).forecast(150)
+    np.testing.assert_allclose(f, s[150:], atol=1e-9)
