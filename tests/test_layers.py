@@ -13,7 +13,8 @@ PKG = Path(__file__).resolve().parents[1] / "chaosynth"
 PURE = (
     ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "presets.py", "params.py",
      "periodicity.py", "pixels.py"]
-    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "rotations", "pipeline")]
+    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "kinematics", "rotations", "pipeline",
+                                  "model", "limits", "contacts", "positions")]
 )
 #: The numerical core imports nothing of chaosynth above it.
 CORE = ["embedding", "predict", "neighbours.py"]

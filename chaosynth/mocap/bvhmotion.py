@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from chaosynth.errors import InputError
-from chaosynth.mocap.asf import ROOT, Bone, Skeleton, Units, _frozen
-from chaosynth.mocap.bvh import BVH
+from chaosynth.mocap.formats.bvh import BVH
+from chaosynth.mocap.skeleton import ROOT, Bone, Skeleton, Units, _frozen
 
 #: Candidate length units of a BVH file, metres per unit (the one putting the rest pose nearest
 #: :data:`HUMAN_HEIGHT` is taken).
@@ -86,7 +86,7 @@ def _bone(name, ident, vec, dof=()) -> Bone:
 
 def guess_unit(bvh: BVH) -> str:
     """The unit of :data:`BVH_UNITS` that makes the rest pose closest to :data:`HUMAN_HEIGHT` (log scale)."""
-    from chaosynth.mocap.bvh import bvh_forward_kinematics
+    from chaosynth.mocap.formats.bvh import bvh_forward_kinematics
 
     rest = BVH(bvh.names, bvh.parents, bvh.offsets, bvh.channels, bvh.end_sites, np.zeros((1, bvh.motion.shape[1])),
                bvh.frame_time)  # fmt: skip

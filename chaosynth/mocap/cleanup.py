@@ -105,7 +105,7 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = MOCAP_F
         Largest accumulated root shift, metres.
     """
     from chaosynth.mocap.gait import find_feet
-    from chaosynth.mocap.skeleton import forward_kinematics, joint_names
+    from chaosynth.mocap.kinematics import forward_kinematics, joint_names
 
     v = np.array(values, dtype=np.float64)
     if len(v) - start < 2:

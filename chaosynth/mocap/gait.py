@@ -40,7 +40,7 @@ def find_feet(skeleton) -> tuple[tuple[tuple[str, str, str], ...], tuple[str, ..
     ParameterError
         Fewer than two leaf chains of three distinct joints.
     """
-    from chaosynth.mocap.skeleton import forward_kinematics, joint_names, parent_indices
+    from chaosynth.mocap.kinematics import forward_kinematics, joint_names, parent_indices
 
     names = joint_names(skeleton)
     par = parent_indices(skeleton)

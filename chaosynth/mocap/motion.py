@@ -38,10 +38,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.mocap.asf import ROOT_CHANNELS, Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed, gait_period  # noqa: F401
+from chaosynth.mocap.kinematics import root_transform
 from chaosynth.mocap.rotations import axis_rotation, euler_to_matrix, matrix_to_euler, wrap_degrees
-from chaosynth.mocap.skeleton import root_transform
+from chaosynth.mocap.skeleton import ROOT_CHANNELS, Skeleton
 
 __all__ = ["MotionEncoding", "clamp_to_limits", "heading", "foot_heights", "gait_period",
            "forward_speed", "foot_skating"]  # fmt: skip

@@ -15,8 +15,8 @@ import cv2
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.mocap.asf import Skeleton
-from chaosynth.mocap.skeleton import forward_kinematics, joint_names, parent_indices
+from chaosynth.mocap.kinematics import forward_kinematics, joint_names, parent_indices
+from chaosynth.mocap.skeleton import Skeleton
 from chaosynth.validation import positive_float, positive_int
 
 RED, BLUE, GREEN = (220, 30, 30), (30, 60, 220), (20, 160, 40)

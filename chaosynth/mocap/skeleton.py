@@ -1,213 +1,281 @@
-"""Forward kinematics of ASF skeletons driven by AMC channel values.
+"""The skeleton data model: :class:`Skeleton`, :class:`Bone`, :class:`Units` (read from ASF files).
 
-Conventions (CMU amc viewer, ``amc_parser``):
+Conventions (CMU / Acclaim):
 
-* a bone's local frame ``C`` comes from its ``axis`` angles applied in
-  ``axis_order`` (``XYZ``: ``C = Rz @ Ry @ Rx``);
-* its motion rotation ``M`` comes from the dof angles applied in the order of
-  ``dof`` (``rx ry rz``: ``M = Rz @ Ry @ Rx``);
-* global rotation ``L = L_parent @ C @ M @ C⁻¹``; bone end = parent end +
-  length · ``L @ direction``;
-* translation dofs ``tx ty tz`` of a bone (not in CMU files; they carry the
-  position channels of BVH joints) move its end by ``L @ (tx, ty, tz)``:
-  end = parent end + ``L @ (length · direction + t)``;
-* root: translation ``root position + (TX, TY, TZ)``, rotation
-  ``L_root = C_root @ R @ C_root⁻¹`` with ``R`` from ``RX RY RZ`` applied in
-  the root ``axis`` order and ``C_root`` from the root ``orientation``.
+* lengths are in file units; metres = value / ``units.length`` × 0.0254;
+* every angle stored in a :class:`Skeleton` is in degrees (a file with
+  ``angle rad`` is converted by the reader; ``units.angle`` records what the file said);
+* ``axis 0 0 20 XYZ``: the three numbers are the angles about the axes in the
+  order written, applied in that order (``C = Rz @ Ry @ Rx`` for ``XYZ``);
+* the root has no bone: its channels are named by ``:root order``.
 
-Lengths and root translations are converted to metres: value / units.length × 0.0254.
+The ASF reader is :mod:`chaosynth.mocap.formats.asf` (:func:`read_asf`); the
+forward kinematics of a skeleton driven by AMC values are
+:mod:`chaosynth.mocap.kinematics`, whose functions (:func:`forward_kinematics`,
+:func:`joint_names`, ...) this module also offers, as it did before they moved.
 """
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from chaosynth.errors import ParameterError
-from chaosynth.mocap.asf import ROOT, ROTATION_DOFS, Skeleton
-from chaosynth.mocap.rotations import applied_rotation
+
+__all__ = [
+    "ROOT", "ROTATION_DOFS", "BONE_DOFS", "ROOT_CHANNELS", "INCH", "CMU_AMC_ORDER", "Units", "Bone", "Skeleton",
+]  # fmt: skip
+
+ROOT = "root"
+ROTATION_DOFS = ("rx", "ry", "rz")
+BONE_DOFS = ("rx", "ry", "rz", "tx", "ty", "tz", "l")
+ROOT_CHANNELS = ("TX", "TY", "TZ", "RX", "RY", "RZ")
+INCH = 0.0254
+
+#: Order of the bones on each frame of the CMU (Vicon) AMC files.
+CMU_AMC_ORDER = (
+    "lowerback", "upperback", "thorax", "lowerneck", "upperneck", "head",
+    "rclavicle", "rhumerus", "rradius", "rwrist", "rhand", "rfingers", "rthumb",
+    "lclavicle", "lhumerus", "lradius", "lwrist", "lhand", "lfingers", "lthumb",
+    "rfemur", "rtibia", "rfoot", "rtoes", "lfemur", "ltibia", "lfoot", "ltoes",
+)  # fmt: skip
+
+def _frozen(values) -> np.ndarray:
+    arr = np.array(values, dtype=np.float64)
+    arr.flags.writeable = False
+    return arr
 
 
-def joint_names(skeleton: Skeleton) -> list[str]:
-    """Names of the joints returned by :func:`forward_kinematics`.
+@dataclass(frozen=True)
+class Units:
+    """``:units`` of an ASF file.
 
-    Returns
-    -------
-    list of str [length J]
-        ``'root'`` then every bone (its end point) in file order.
-    """
-    return [ROOT, *skeleton.bone_names]
-
-
-def parent_indices(skeleton: Skeleton) -> np.ndarray:
-    """Index in :func:`joint_names` of each joint's parent (-1 for the root).
-
-    Returns
-    -------
-    np.ndarray [shape=(J,), dtype=int]
-    """
-    idx = {n: i for i, n in enumerate(joint_names(skeleton))}
-    return np.array([-1] + [idx[skeleton.hierarchy[b]] for b in skeleton.bone_names])
-
-
-def _as_values(skeleton: Skeleton, values) -> tuple[np.ndarray, bool]:
-    v = np.asarray(values, dtype=np.float64)
-    single = v.ndim == 1
-    if single:
-        v = v[None, :]
-    c = skeleton.n_channels
-    if v.ndim != 2 or v.shape[1] != c:
-        raise ParameterError(f"values: expected shape (T, {c}) for skeleton {skeleton.source}, got {np.shape(values)}")
-    if not np.all(np.isfinite(v)):
-        raise ParameterError("values: contains NaN or infinite values")
-    return v, single
-
-
-def root_transform(skeleton: Skeleton, values) -> tuple[np.ndarray, np.ndarray]:
-    """Root translation (file units) and rotation per frame.
-
-    Parameters
+    Attributes
     ----------
-    skeleton : Skeleton
-    values : np.ndarray [shape=(T, C)]
-
-    Returns
-    -------
-    translation : np.ndarray [shape=(T, 3)]
-    rotation : np.ndarray [shape=(T, 3, 3)]
+    mass : float
+    length : float
+        Length multiplier: metres = value / length × 0.0254 (CMU: 0.45).
+    angle : str
+        ``'deg'`` or ``'rad'`` as written in the file.
     """
-    v, _ = _as_values(skeleton, values)
-    order = skeleton.root_order
-    t = np.tile(np.asarray(skeleton.root_position, dtype=np.float64), (len(v), 1))
-    ang = np.zeros((len(v), 3))
-    for k, ch in enumerate(order):
-        axis = "XYZ".index(ch[1])
-        if ch[0] == "T":
-            t[:, axis] += v[:, k]
-        else:
-            ang[:, axis] = v[:, k]
-    ax = skeleton.root_axis
-    rot = applied_rotation(ang[:, ["XYZ".index(a) for a in ax]], ax)
-    c = applied_rotation(np.asarray(skeleton.root_orientation), ax)
-    return t, c @ rot @ c.T
+
+    mass: float = 1.0
+    length: float = 1.0
+    angle: str = "deg"
+
+    @property
+    def metres_per_unit(self) -> float:
+        """Scale from file lengths (and AMC root translations) to metres."""
+        return INCH / self.length
 
 
-def local_rotations(skeleton: Skeleton, values) -> dict[str, np.ndarray]:
-    """Each bone's rotation relative to its parent, ``C @ M @ C⁻¹``.
+@dataclass(frozen=True, eq=False)
+class Bone:
+    """One ``begin ... end`` block of ``:bonedata``.
 
-    Parameters
+    Attributes
     ----------
-    skeleton : Skeleton
-    values : np.ndarray [shape=(T, C)]
-
-    Returns
-    -------
-    dict of str to np.ndarray [shape=(T, 3, 3)]
-        Keyed by bone name; bones without rotation dofs map to identity.
-
-    Raises
-    ------
-    ParameterError
-        A bone has a length dof (``l``).
+    name : str
+    id : int
+    direction : np.ndarray [shape=(3,)]
+        Bone direction in world coordinates at the rest pose.
+    length : float
+        In file units.
+    axis : np.ndarray [shape=(3,)]
+        Angles (degrees) of the local frame C, one per letter of ``axis_order``.
+    axis_order : str
+        e.g. ``'XYZ'``.
+    dof : tuple of str
+        Degrees of freedom in AMC order, e.g. ``('rx', 'ry', 'rz')``; may be empty.
+    limits : tuple of (float, float)
+        One ``(lo, hi)`` per dof; ``(-inf, inf)`` when the file gives none.
     """
-    v, _ = _as_values(skeleton, values)
-    slices = skeleton.channel_slices()
-    out = {}
-    eye = np.broadcast_to(np.eye(3), (len(v), 3, 3))
-    for bone in skeleton.bones:
-        if "l" in bone.dof:
-            raise ParameterError(f"bone {bone.name!r}: dof 'l' not supported by forward kinematics")
-        rot = [k for k, d in enumerate(bone.dof) if d in ROTATION_DOFS]
-        if not rot:
-            out[bone.name] = eye
-            continue
-        cols = v[:, slices[bone.name]][:, rot]
-        m = applied_rotation(cols, "".join(bone.dof[k][1] for k in rot))
-        c = applied_rotation(bone.axis, bone.axis_order)
-        out[bone.name] = c @ m @ c.T
-    return out
+
+    name: str
+    id: int
+    direction: np.ndarray
+    length: float
+    axis: np.ndarray
+    axis_order: str = "XYZ"
+    dof: tuple[str, ...] = ()
+    limits: tuple[tuple[float, float], ...] = ()
+
+    def __eq__(self, other):
+        if not isinstance(other, Bone):
+            return NotImplemented
+        return (
+            (self.name, self.id, self.length, self.axis_order, self.dof, self.limits)
+            == (other.name, other.id, other.length, other.axis_order, other.dof, other.limits)
+            and np.array_equal(self.direction, other.direction)
+            and np.array_equal(self.axis, other.axis)
+        )
+
+    __hash__ = None
 
 
-def forward_kinematics(skeleton: Skeleton, values, *, metres: bool = True) -> np.ndarray:
-    """Joint positions of every frame, vectorised over frames.
+@dataclass(frozen=True, eq=False)
+class Skeleton:
+    """A parsed ASF skeleton.
 
-    Parameters
+    Attributes
     ----------
-    skeleton : Skeleton
-    values : np.ndarray [shape=(T, C)] or [shape=(C,)]
-        AMC channels in ``skeleton.channel_names()`` order.
-    metres : bool
-        Convert to metres (default) or keep file units.
-
-    Returns
-    -------
-    positions : np.ndarray [shape=(T, J, 3)] or [shape=(J, 3)]
-        Joints in :func:`joint_names` order (root, then each bone's end).
+    name : str
+        ``:name`` of the file.
+    units : Units
+    root_order : tuple of str
+        AMC order of the root channels, e.g. ``('TX', 'TY', 'TZ', 'RX', 'RY', 'RZ')``.
+    root_axis : str
+        Order in which the root rotations are applied, e.g. ``'XYZ'``.
+    root_position : np.ndarray [shape=(3,)]
+        Added to the root translation (file units).
+    root_orientation : np.ndarray [shape=(3,)]
+        Degrees, one per letter of ``root_axis``: the root's local frame.
+    bones : tuple of Bone
+        In file order.
+    hierarchy : dict of str to str
+        Parent name of each bone (``'root'`` for the top bones), children listed
+        in hierarchy order.
+    version : str
+    documentation : str
+    source : str
+        File name the skeleton came from (used in error messages).
     """
-    v, single = _as_values(skeleton, values)
-    pos, rot = _global(skeleton, v)
-    names = joint_names(skeleton)
-    out = np.stack([pos[n] for n in names], axis=1)
-    if metres:
-        out = out * skeleton.units.metres_per_unit
-    return out[0] if single else out
+
+    name: str
+    units: Units
+    root_order: tuple[str, ...]
+    root_axis: str
+    root_position: np.ndarray
+    root_orientation: np.ndarray
+    bones: tuple[Bone, ...]
+    hierarchy: dict[str, str]
+    version: str = ""
+    documentation: str = ""
+    source: str = "<string>"
+    _index: dict = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        object.__setattr__(self, "_index", {b.name: i for i, b in enumerate(self.bones)})
+
+    def __eq__(self, other):
+        if not isinstance(other, Skeleton):
+            return NotImplemented
+        return (
+            (self.name, self.units, self.root_order, self.root_axis, self.bones)
+            == (other.name, other.units, other.root_order, other.root_axis, other.bones)
+            and list(self.hierarchy.items()) == list(other.hierarchy.items())
+            and np.array_equal(self.root_position, other.root_position)
+            and np.array_equal(self.root_orientation, other.root_orientation)
+            and (self.version, self.documentation) == (other.version, other.documentation)
+        )
+
+    __hash__ = None
+
+    # -- bones -------------------------------------------------------------------
+    @property
+    def bone_names(self) -> tuple[str, ...]:
+        """Bone names in file order (without ``'root'``)."""
+        return tuple(b.name for b in self.bones)
+
+    def bone(self, name: str) -> Bone:
+        """The bone called ``name`` (:class:`ParameterError` if absent)."""
+        try:
+            return self.bones[self._index[name]]
+        except KeyError:
+            raise ParameterError(f"bone {name!r} is not in the skeleton {self.source}") from None
+
+    def has_bone(self, name: str) -> bool:
+        return name in self._index
+
+    def children(self, name: str) -> tuple[str, ...]:
+        """Children of ``name`` (a bone or ``'root'``) in hierarchy order."""
+        return tuple(c for c, p in self.hierarchy.items() if p == name)
+
+    def topological_order(self) -> tuple[str, ...]:
+        """Bone names, each after its parent: depth first from the root, children in hierarchy order."""
+        out: list[str] = []
+        stack = list(reversed(self.children(ROOT)))
+        while stack:
+            b = stack.pop()
+            out.append(b)
+            stack.extend(reversed(self.children(b)))
+        return tuple(out)
+
+    # -- channels ----------------------------------------------------------------
+    @property
+    def amc_bone_order(self) -> tuple[str, ...]:
+        """Bones carrying channels, in the canonical column order of ``Motion.values``.
+
+        The CMU/Vicon per-frame order when the skeleton has exactly the CMU bones
+        with dofs (so a flattened CMU frame is a row of values), else file order.
+        """
+        with_dof = [b.name for b in self.bones if b.dof]
+        if sorted(with_dof) == sorted(CMU_AMC_ORDER):
+            return CMU_AMC_ORDER
+        return tuple(with_dof)
+
+    def channel_names(self) -> list[str]:
+        """Channel names of a fully-specified AMC frame.
+
+        Returns
+        -------
+        list of str [length C]
+            ``['root.TX', ..., 'root.RZ', 'lowerback.rx', ...]`` (62 for CMU).
+        """
+        names = [f"{ROOT}.{c}" for c in self.root_order]
+        for b in self.amc_bone_order:
+            names.extend(f"{b}.{d}" for d in self.bone(b).dof)
+        return names
+
+    def channel_limits(self) -> np.ndarray:
+        """``(lo, hi)`` per channel, parallel to :meth:`channel_names`.
+
+        Returns
+        -------
+        np.ndarray [shape=(C, 2)]
+            ``(-inf, inf)`` for the root and for dofs without limits.
+        """
+        rows = [(-np.inf, np.inf)] * len(self.root_order)
+        for b in self.amc_bone_order:
+            rows.extend(self.bone(b).limits)
+        return np.array(rows, dtype=np.float64).reshape(-1, 2)
+
+    def angle_channels(self) -> np.ndarray:
+        """Which channels are angles (degrees), parallel to :meth:`channel_names`.
+
+        Returns
+        -------
+        np.ndarray [shape=(C,), dtype=bool]
+        """
+        flags = [c.startswith("R") for c in self.root_order]
+        for b in self.amc_bone_order:
+            flags.extend(d in ROTATION_DOFS for d in self.bone(b).dof)
+        return np.array(flags, dtype=bool)
+
+    @property
+    def n_channels(self) -> int:
+        return len(self.root_order) + sum(len(self.bone(b).dof) for b in self.amc_bone_order)
+
+    def channel_slices(self) -> dict[str, slice]:
+        """Column slice of ``'root'`` and of each bone with dofs in ``Motion.values``."""
+        out = {ROOT: slice(0, len(self.root_order))}
+        start = len(self.root_order)
+        for b in self.amc_bone_order:
+            n = len(self.bone(b).dof)
+            out[b] = slice(start, start + n)
+            start += n
+        return out
 
 
-def global_rotations(skeleton: Skeleton, values) -> np.ndarray:
-    """Global rotation ``L`` of the root and of every bone.
-
-    Returns
-    -------
-    np.ndarray [shape=(T, J, 3, 3)]
-        In :func:`joint_names` order.
-    """
-    v, _ = _as_values(skeleton, values)
-    _, rot = _global(skeleton, v)
-    return np.stack([rot[n] for n in joint_names(skeleton)], axis=1)
+#: The forward kinematics, once in this module (:mod:`chaosynth.mocap.kinematics`); imported on first use.
+_KINEMATICS = ("joint_names", "parent_indices", "root_transform", "local_rotations", "forward_kinematics",
+               "global_rotations", "bone_lengths")  # fmt: skip
 
 
-def _global(skeleton: Skeleton, v: np.ndarray):
-    trans, root_rot = root_transform(skeleton, v)
-    local = local_rotations(skeleton, v)
-    slices = skeleton.channel_slices()
-    pos = {ROOT: trans}
-    rot = {ROOT: root_rot}
-    for name in skeleton.topological_order():
-        bone = skeleton.bone(name)
-        parent = skeleton.hierarchy[name]
-        g = rot[parent] @ local[name]
-        rot[name] = g
-        seg = bone.length * np.asarray(bone.direction)
-        moves = [k for k, d in enumerate(bone.dof) if d in ("tx", "ty", "tz")]
-        if moves:
-            t = np.zeros((len(v), 3))
-            cols = v[:, slices[name]]
-            for k in moves:
-                t[:, "xyz".index(bone.dof[k][1])] = cols[:, k]
-            pos[name] = pos[parent] + np.einsum("tij,tj->ti", g, seg[None, :] + t)
-        else:
-            pos[name] = pos[parent] + g @ seg
-    return pos, rot
+def __getattr__(name: str):
+    if name in _KINEMATICS:
+        from chaosynth.mocap import kinematics
 
-
-def bone_lengths(skeleton: Skeleton, positions=None) -> np.ndarray:
-    """Bone lengths in metres: from the ASF, or measured on FK positions.
-
-    Parameters
-    ----------
-    skeleton : Skeleton
-    positions : np.ndarray [shape=(T, J, 3)], optional
-        Output of :func:`forward_kinematics` (metres).
-
-    Returns
-    -------
-    np.ndarray [shape=(B,)] when ``positions`` is None, else [shape=(T, B)]
-        One per bone in file order.
-    """
-    if positions is None:
-        return np.array([b.length for b in skeleton.bones]) * skeleton.units.metres_per_unit
-    p = np.asarray(positions, dtype=np.float64)
-    j = len(skeleton.bones) + 1
-    if p.ndim != 3 or p.shape[1:] != (j, 3):
-        raise ParameterError(f"positions: expected shape (T, {j}, 3), got {p.shape}")
-    par = parent_indices(skeleton)[1:]
-    return np.linalg.norm(p[:, 1:] - p[:, par], axis=-1)
+        return getattr(kinematics, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
