@@ -14,7 +14,7 @@ PURE = (
     ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "presets.py", "params.py",
      "periodicity.py", "pixels.py"]
     + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "kinematics", "rotations", "pipeline",
-                                  "model", "limits", "contacts", "positions")]
+                                  "model", "limits", "contacts", "positions", "bvh_kinematics")]
 )
 #: The numerical core imports nothing of chaosynth above it.
 CORE = ["embedding", "predict", "neighbours.py"]
