@@ -23,18 +23,10 @@ from chaosynth.embedding.mutual_info import delayed_mutual_information  # noqa: 
 from chaosynth.neighbours import knn  # noqa: E402
 from chaosynth.predict import make_predictor  # noqa: E402
 from signals import lorenz_x, paper_signals  # noqa: E402
+from timing import best_of  # noqa: E402
 
 
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
-
-
-def speed():
+def speed() -> None:
     x = lorenz_x(10_000)
     rows = []
     t, _ = best_of(lambda: delayed_mutual_information(x, 100))
@@ -70,11 +62,11 @@ def speed():
         print(f"| {name} | {t:.3f} |")
 
 
-def nrmse(pred, truth):
+def nrmse(pred: np.ndarray, truth: np.ndarray) -> float:
     return float(np.sqrt(np.mean((pred - truth) ** 2)) / truth.std())
 
 
-def fig5():
+def fig5() -> None:
     sig = paper_signals()
     variants = [
         ("paper: consistent=False, pull=1 (eq. 5 as written)", dict(consistent=False, branch=False, no_stall=False)),
@@ -97,7 +89,7 @@ def fig5():
         print(f"| {label} | " + " | ".join(cells) + f" | {med:.4f} |")
 
 
-def laser():
+def laser() -> None:
     from chaosynth.io.series import read_series
 
     x = read_series(ROOT / "samples" / "laser.dat").values
@@ -121,7 +113,7 @@ def laser():
     print(f"| persistence (repeat last value) | - | {r[1]:.3f} | {r[10]:.3f} |")
 
 
-def lag_rule():
+def lag_rule() -> None:
     """Strict first minimum of MI against the flat-bottom rule, and the forecast error of each."""
     from series_data import benchmarks, score
 
@@ -140,7 +132,7 @@ def lag_rule():
         print("| " + " | ".join(cells) + " |")
 
 
-def pixel_lags():
+def pixel_lags() -> None:
     """Per-pixel lags of the 64x64 clips (100 frames) under the strict and the flat-bottom rule."""
     from chaosynth.io.video import read_video
 
@@ -159,7 +151,7 @@ def pixel_lags():
         print("| " + " | ".join(cells) + " |")
 
 
-def startup():
+def startup() -> None:
     """Import time of chaosynth.embedding and wall time of `chaosynth series` on a 1,000-sample CSV."""
     import subprocess
     import tempfile
@@ -199,11 +191,10 @@ def startup():
         print(f"| `{name}` | {b:.3f} | {med:.3f} |")
 
 
-def skill():
+def skill() -> None:
     """MI/FNN choice against skill-based selection (and with N_n, h), on the series benchmarks."""
-    from series_data import benchmarks, score
-
     from chaosynth.embedding.skill import select_by_skill
+    from series_data import benchmarks, score
 
     opts = dict(local_linear=True)  # the series command's model
     print("\n| series | selection | lag, dim (N_n, h) | held-out error | NRMSE @1 / @10 / @50 | selection s |"

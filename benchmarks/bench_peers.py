@@ -25,24 +25,14 @@ from threadpoolctl import threadpool_limits
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "benchmarks"))
 
-from series_data import benchmarks, lorenz, score  # noqa: E402
-
 from chaosynth.embedding import estimate_embedding  # noqa: E402
 from chaosynth.embedding.fnn import false_nearest_neighbours  # noqa: E402
 from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_information  # noqa: E402
 from chaosynth.predict import make_predictor  # noqa: E402
+from series_data import benchmarks, lorenz, score  # noqa: E402
+from timing import best_of  # noqa: E402
 
 ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-
-
-def best_of(fn, repeat):
-    times = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
 
 
 def peer(python: str, *args) -> dict:
@@ -63,7 +53,7 @@ def nolds_status(python: str) -> str:
     return "does not import here: " + (r.stderr.strip().splitlines() or ["?"])[-1]
 
 
-def fnn_alternating(python: str, x, rounds: int = 9):
+def fnn_alternating(python: str, x: np.ndarray, rounds: int = 9) -> list[float] | None:
     """Best times of chaosynth's FNN (default window, theiler=0) and teaspoon's, run in turn in this process.
 
     On a shared machine the load changes between processes; in turn, both see the same.  teaspoon's
@@ -90,7 +80,7 @@ def fnn_alternating(python: str, x, rounds: int = 9):
     return best
 
 
-def fire5_pixels():
+def fire5_pixels() -> np.ndarray | None:
     from chaosynth.io.video import read_video
 
     clip = ROOT.parent / "shared" / "data" / "dynamic-textures" / "gpeyre-siims2014" / "fire5_exemplar.avi"
@@ -100,7 +90,7 @@ def fire5_pixels():
     return fr.reshape(fr.shape[0], -1).astype(float)  # (100, 4096)
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--peers-python", default=str(ROOT / ".venv-peers" / "bin" / "python"))
     args = ap.parse_args()

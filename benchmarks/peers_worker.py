@@ -1,7 +1,7 @@
 """The peers' side of bench_peers.py: runs inside the separate .venv-peers (pyEDM, teaspoon), never the project's.
 
 Usage: .venv-peers/bin/python benchmarks/peers_worker.py TASK [DATA.npy]; prints one JSON object.
-Imports numpy, the peers and series_data.py only (chaosynth is not installed in that environment).
+Imports numpy, the peers, series_data.py and timing.py only (chaosynth is not installed in that environment).
 """
 
 from __future__ import annotations
@@ -16,21 +16,12 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from series_data import benchmarks, lorenz, score  # noqa: E402
+from timing import best_of  # noqa: E402
 
 warnings.filterwarnings("ignore")
 
 
-def best_of(fn, repeat):
-    times = []
-    out = None
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
-
-
-def task_mi():
+def task_mi() -> dict:
     from teaspoon.parameter_selection.MI_delay import MI_basic, MI_for_delay
 
     x = lorenz(10_000)
@@ -40,7 +31,7 @@ def task_mi():
             "mi_curve": [float(v) for v in mi]}
 
 
-def task_fnn():
+def task_fnn() -> dict:
     from teaspoon.parameter_selection.FNN_n import FNN_n
 
     x = lorenz(10_000)
@@ -51,7 +42,7 @@ def task_fnn():
             "fnn_own_stop_s": t_own, "fnn_dim": int(dim)}
 
 
-def task_pixels(path):
+def task_pixels(path: str) -> dict:
     from teaspoon.parameter_selection.FNN_n import FNN_n
     from teaspoon.parameter_selection.MI_delay import MI_for_delay
 
@@ -102,7 +93,7 @@ def _edm_forecaster(kind, train, lag, e, theta):
     return forecast_from
 
 
-def task_forecast(lag_arg):
+def task_forecast(lag_arg: str) -> dict:
     import pandas as pd
     from pyEDM import EmbedDimension, PredictNonlinear
 

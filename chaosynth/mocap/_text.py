@@ -8,3 +8,5 @@ from chaosynth.mocap.formats._text import (  # noqa: F401 (re-exported)
     split_lines,
     to_float,
 )
+
+__all__ = ["fail", "read_lines", "split_lines", "to_float"]

@@ -14,3 +14,5 @@ from chaosynth.mocap.formats.amc import (  # noqa: F401 (re-exported)
     read_amc,
     write_amc,
 )
+
+__all__ = ["DEFAULT_HEADER", "Motion", "format_number", "parse_amc", "read_amc", "write_amc"]

@@ -86,7 +86,7 @@ def _bone(name, ident, vec, dof=()) -> Bone:
 
 def guess_unit(bvh: BVH) -> str:
     """The unit of :data:`BVH_UNITS` that makes the rest pose closest to :data:`HUMAN_HEIGHT` (log scale)."""
-    from chaosynth.mocap.formats.bvh import bvh_forward_kinematics
+    from chaosynth.mocap.bvh_kinematics import bvh_forward_kinematics
 
     rest = BVH(bvh.names, bvh.parents, bvh.offsets, bvh.channels, bvh.end_sites, np.zeros((1, bvh.motion.shape[1])),
                bvh.frame_time)  # fmt: skip

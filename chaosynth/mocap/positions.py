@@ -118,7 +118,7 @@ def synthesize_positions(
     cont = decode_positions(np.vstack([series[start : start + 1], future]), reference, p[start, reference])[1:]
     out = np.concatenate([p[: start + 1], cont], axis=0)
     names = [f"j{i}.{a}" for i in range(j) for a in "xyz"]
-    stats = {
+    stats: dict = {
         "frames_in": int(len(p)),
         "frames_out": int(n_total),
         "start": int(start),
