@@ -178,19 +178,21 @@ def attractor(frames: np.ndarray, row: int, col: int):
     params = replace(presets.TEXTURE_PARAMS, method="kernel")
     try:
         model = params.build().fit(x)
-        if getattr(model, "layout_", None) is None:
+        fitted = model.summary()
+        if fitted.layout is None:
             return None, box, "the patch is constant"
         steps = t
         model.forecast(steps)
+        # the delay rows and the forecast states are the kernel's own arrays (no summary field)
         traj = model.trajectory_
         start = model.rows_[-1]
-        view = attractor_projection(model.rows_, traj, start, box, width=model.layout_.width)
+        view = attractor_projection(model.rows_, traj, start, box, width=fitted.layout.width)
     except ChaosynthError as exc:
         return None, box, str(exc)
-    meta = {"box": list(box), "embedding_width": int(model.layout_.width), "span": int(model.layout_.span),
+    meta = {"box": list(box), "embedding_width": int(fitted.layout.width), "span": int(fitted.layout.span),
             "rows": int(model.rows_.shape[0]), "forecast_steps": int(steps),
             "explained_variance": [float(e) for e in view.explained],
-            "neighbours": int(model.neighbours_), "bandwidth": float(model.bandwidth_)}  # fmt: skip
+            "neighbours": fitted.neighbours, "bandwidth": fitted.bandwidth}  # fmt: skip
     return view, meta, None
 
 

@@ -13,12 +13,13 @@ PKG = Path(__file__).resolve().parents[1] / "chaosynth"
 PURE = (
     ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "evaluation", "analysis.py",
      "presets.py", "params.py", "periodicity.py", "pixels.py"]
-    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "rotations", "pipeline")]
+    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "kinematics", "rotations",
+                                  "pipeline", "model", "limits", "contacts", "positions", "bvh_kinematics")]
 )
 #: The numerical core imports nothing of chaosynth above it.
 CORE = ["embedding", "predict", "neighbours.py"]
 CORE_MAY_IMPORT = ("chaosynth.embedding", "chaosynth.predict", "chaosynth.neighbours", "chaosynth.errors",
-                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params")
+                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params", "chaosynth.periodicity")
 
 
 def _files(entries):

@@ -13,13 +13,13 @@ from typing import Self
 import numpy as np
 from numpy.typing import ArrayLike
 
-from chaosynth.predict.base import check_start, check_steps, register
+from chaosynth.predict.base import Baseline, check_start, check_steps, register
 from chaosynth.validation import as_series, require_fitted
 
 __all__ = ["LoopPredictor", "LastFramePredictor"]
 
 
-class _ClipReplay:
+class _ClipReplay(Baseline):
     """What both baselines share: ``fit`` keeps a copy of the training clip, ``forecast`` replays frames of it."""
 
     name: str
