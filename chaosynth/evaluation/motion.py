@@ -11,7 +11,7 @@ errors.  The protocols themselves are :func:`chaosynth.evaluation.protocol.run_p
 from __future__ import annotations
 
 import inspect
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
@@ -27,6 +27,7 @@ from chaosynth.evaluation.protocol import (
     plan,
     run_protocols,
 )
+from chaosynth.metrics._common import _ratio
 from chaosynth.params import PredictParams
 from chaosynth.presets import MOCAP_FPS, MOCAP_MIN_FRAMES
 
@@ -118,7 +119,7 @@ def evaluate_motion(
     def heldout(p, stage):
         pred = synth(v[:n_train], t, p, stage)[n_train:]
         err = pose_errors(skeleton, truth, pred, channels=channels)
-        entry = {k: cumulative(e, horizons) for k, e in err.items()}
+        entry: dict[str, Any] = {k: cumulative(e, horizons) for k, e in err.items()}
         entry["valid_time"] = M.valid_prediction_time(truth_rel, _root_relative(skeleton, pred), VALID_THRESHOLD)
         entry["valid_seconds"] = entry["valid_time"] / float(fps)
         return entry, pred, err
@@ -138,7 +139,7 @@ def evaluate_motion(
         spec = M.spectrum_distance(sv, ov, nperseg=nper)
         spec_self = M.self_reference(sv, M.spectrum_distance, nperseg=nper)
         rep["spectrum_distance"], rep["spectrum_self"] = spec, spec_self
-        rep["spectrum_ratio"] = M._ratio(spec, spec_self)
+        rep["spectrum_ratio"] = _ratio(spec, spec_self)
         return rep, out[t:]
 
     def in_sample(p, stage):

@@ -24,6 +24,7 @@ from chaosynth.evaluation.protocol import (
     plan,
     run_protocols,
 )
+from chaosynth.metrics._common import _ratio
 from chaosynth.params import PredictParams
 
 __all__ = ["HORIZONS", "MIN_TRAIN", "evaluate_series"]
@@ -93,7 +94,7 @@ def evaluate_series(
         ref = x[s0 + 1 :]
         m = M.mse(ref, pred)
         sigma = float(np.sqrt(x.var(axis=0).mean()))
-        return {"mse": m, "nrmse": M._ratio(math.sqrt(m), sigma)}, pred
+        return {"mse": m, "nrmse": _ratio(math.sqrt(m), sigma)}, pred
 
     ev = Evaluation("series", summary, x, truth)
     return run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample, on_progress=on_progress,

@@ -3,11 +3,22 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
+from typing import Any
 
 __all__ = ["COLUMN_NOTES", "format_table", "table"]
 
 
-def _fmt(x, spec: str = ".1f") -> str:
+#: One method's entry of a summary: its ``heldout``, ``long`` and ``in_sample`` sections (each a dict, or
+#: None when the method has none).
+Entry = Mapping[str, Any]
+#: A column's cell: the text shown for one method's entry.
+Getter = Callable[[Entry], str]
+#: A column: (group, header, getter).
+Column = tuple[str, str, Getter]
+
+
+def _fmt(x: float | None, spec: str = ".1f") -> str:
     if x is None:
         return "-"
     if isinstance(x, float) and not math.isfinite(x):
@@ -15,13 +26,13 @@ def _fmt(x, spec: str = ".1f") -> str:
     return format(x, spec)
 
 
-def _ratio(a, b):
-    from chaosynth.metrics import _ratio
+def _ratio(a: float, b: float) -> float:
+    from chaosynth.metrics._common import _ratio
 
     return _ratio(a, b)
 
 
-def _g(entry, *path):
+def _g(entry: Any, *path: str) -> Any:
     for p in path:
         if entry is None:
             return None
@@ -29,84 +40,92 @@ def _g(entry, *path):
     return entry
 
 
-def _columns(kind: str):
+def _cell(section: str, *path: str, spec: str = ".1f", percent: bool = False) -> Getter:
+    """The getter of a column showing ``entry[section][path...]`` formatted with ``spec`` ("-" if absent).
+
+    ``percent`` shows 100 times the value.
+    """
+
+    def get(e: Entry) -> str:
+        v = _g(e[section], *path)
+        return _fmt(None if v is None else 100 * v if percent else v, spec)
+
+    return get
+
+
+def _columns(kind: str) -> list[Column]:
     """(group, header, getter) of each table column, per kind of input."""
     H, L, S = "held-out", "long", "in-sample"
+    cols: list[Column]
     if kind == "video":
-        cols = [(H, f"MSE@{h}", lambda e, h=h: _fmt(_g(e["heldout"], "mse", h))) for h in ("1", "5", "10", "25", "all")]
+        cols = [(H, f"MSE@{h}", _cell("heldout", "mse", h)) for h in ("1", "5", "10", "25", "all")]
         cols += [
-            (H, "PSNR@all", lambda e: _fmt(_g(e["heldout"], "psnr", "all"), ".2f")),
-            (H, "SSIM@10", lambda e: _fmt(_g(e["heldout"], "ssim", "10"), ".3f")),
-            (H, "SSIM@all", lambda e: _fmt(_g(e["heldout"], "ssim", "all"), ".3f")),
-            (H, "valid", lambda e: _fmt(_g(e["heldout"], "valid_time"), "d")),
+            (H, "PSNR@all", _cell("heldout", "psnr", "all", spec=".2f")),
+            (H, "SSIM@10", _cell("heldout", "ssim", "10", spec=".3f")),
+            (H, "SSIM@all", _cell("heldout", "ssim", "all", spec=".3f")),
+            (H, "valid", _cell("heldout", "valid_time", spec="d")),
         ]
     elif kind == "mocap":
-        cols = [(H, f"ang@{h}", lambda e, h=h: _fmt(_g(e["heldout"], "angle_deg", h), ".2f")) for h in ("1", "10", "60", "all")]
-        cols += [(H, f"pos@{h}", lambda e, h=h: _fmt(_g(e["heldout"], "position_cm", h), ".2f")) for h in ("10", "60", "all")]
-        cols += [(H, "valid", lambda e: _fmt(_g(e["heldout"], "valid_time"), "d"))]
+        cols = [(H, f"ang@{h}", _cell("heldout", "angle_deg", h, spec=".2f")) for h in ("1", "10", "60", "all")]
+        cols += [(H, f"pos@{h}", _cell("heldout", "position_cm", h, spec=".2f")) for h in ("10", "60", "all")]
+        cols += [(H, "valid", _cell("heldout", "valid_time", spec="d"))]
     else:
-        cols = [(H, f"NRMSE@{h}", lambda e, h=h: _fmt(_g(e["heldout"], "nrmse", h), ".3f"))
+        cols = [(H, f"NRMSE@{h}", _cell("heldout", "nrmse", h, spec=".3f"))
                 for h in ("1", "10", "25", "50", "100", "all")]
-        cols += [(H, "valid", lambda e: _fmt(_g(e["heldout"], "valid_time"), "d"))]
+        cols += [(H, "valid", _cell("heldout", "valid_time", spec="d"))]
 
-    def std_range(e):
+    def std_range(e: Entry) -> str:
         lo, hi = _g(e["long"], "std_ratio_min"), _g(e["long"], "std_ratio_max")
         return "-" if lo is None else f"{lo:.2f}-{hi:.2f}"
 
     if kind == "mocap":
-        def rel(key, src):
-            def get(e):
+        def rel(key: str, src: str) -> Getter:
+            def get(e: Entry) -> str:
                 a, b = _g(e["long"], key), _g(e["long"], src)
                 return "-" if a is None or b is None else _fmt(_ratio(a, b), ".2f")
             return get
 
         cols += [
-            (L, "gait%", lambda e: _fmt(None if _g(e["long"], "gait_period_worst_rel") is None
-                                        else 100 * _g(e["long"], "gait_period_worst_rel"), ".1f")),
+            (L, "gait%", _cell("long", "gait_period_worst_rel", spec=".1f", percent=True)),
             (L, "std", std_range),
-            (L, "speed%", lambda e: _fmt(None if _g(e["long"], "forward_speed_worst_rel") is None
-                                         else 100 * _g(e["long"], "forward_speed_worst_rel"), ".1f")),
+            (L, "speed%", _cell("long", "forward_speed_worst_rel", spec=".1f", percent=True)),
             (L, "jump×", rel("jump_synth_cm", "jump_source_cm")),
             (L, "skate×", rel("skating_synth", "skating_source")),
-            (L, "copy%", lambda e: _fmt(None if _g(e["long"], "near_copy_fraction") is None
-                                        else 100 * _g(e["long"], "near_copy_fraction"), ".0f")),
-            (L, "spec×", lambda e: _fmt(_g(e["long"], "spectrum_ratio"), ".2f")),
-            (S, "ang", lambda e: _fmt(_g(e["in_sample"], "angle_deg"), ".2f")),
-            (S, "pos", lambda e: _fmt(_g(e["in_sample"], "position_cm"), ".2f")),
+            (L, "copy%", _cell("long", "near_copy_fraction", spec=".0f", percent=True)),
+            (L, "spec×", _cell("long", "spectrum_ratio", spec=".2f")),
+            (S, "ang", _cell("in_sample", "angle_deg", spec=".2f")),
+            (S, "pos", _cell("in_sample", "position_cm", spec=".2f")),
         ]
         return cols
     cols += [
         (L, "std", std_range),
-        (L, "drift", lambda e: _fmt(_g(e["long"], "mean_drift_max"), ".2f")),
-        (L, "sat%", lambda e: _fmt(None if _g(e["long"], "saturation_excess") is None
-                                   else 100 * _g(e["long"], "saturation_excess"), "+.1f")),
+        (L, "drift", _cell("long", "mean_drift_max", spec=".2f")),
+        (L, "sat%", _cell("long", "saturation_excess", spec="+.1f", percent=True)),
     ]
     if kind == "video":
-        def worst_first(e):
+        def worst_first(e: Entry) -> str:
             g = _g(e["long"], "grain_first")
             g = [x for x in g if x is not None] if g else []
             return _fmt(max(g, key=lambda x: abs(x - 1.0)), ".2f") if g else "-"
 
         cols += [
-            (L, "seam±", lambda e: _fmt(_g(e["long"], "seam_ratio_change"), "+.2f")),
-            (L, "jumps", lambda e: _fmt(_g(e["long"], "jump_count_above_max"), "d")),
-            (L, "grain", lambda e: _fmt(_g(e["long"], "grain"), ".2f")),
+            (L, "seam±", _cell("long", "seam_ratio_change", spec="+.2f")),
+            (L, "jumps", _cell("long", "jump_count_above_max", spec="d")),
+            (L, "grain", _cell("long", "grain", spec=".2f")),
             (L, "grain1-5", worst_first),
-            (L, "seam×", lambda e: _fmt(_g(e["long"], "seam_score"), ".2f")),
-            (L, "struct", lambda e: _fmt(_g(e["long"], "structure_ratio"), ".2f")),
-            (L, "colour%", lambda e: _fmt(None if _g(e["long"], "off_palette") is None
-                                          else 100 * _g(e["long"], "off_palette"), ".2f")),
+            (L, "seam×", _cell("long", "seam_score", spec=".2f")),
+            (L, "struct", _cell("long", "structure_ratio", spec=".2f")),
+            (L, "colour%", _cell("long", "off_palette", spec=".2f", percent=True)),
         ]
     cols += [
-        (L, "copy%", lambda e: _fmt(None if _g(e["long"], "near_copy_fraction") is None
-                                    else 100 * _g(e["long"], "near_copy_fraction"), ".0f")),
-        (L, "spec×", lambda e: _fmt(_g(e["long"], "spectrum_ratio"), ".2f")),
-        (L, "hist×", lambda e: _fmt(_g(e["long"], "histogram_ratio"), ".2f")),
+        (L, "copy%", _cell("long", "near_copy_fraction", spec=".0f", percent=True)),
+        (L, "spec×", _cell("long", "spectrum_ratio", spec=".2f")),
+        (L, "hist×", _cell("long", "histogram_ratio", spec=".2f")),
     ]
     if kind == "video":
-        cols += [(S, "MSE", lambda e: _fmt(_g(e["in_sample"], "mse")))]
+        cols += [(S, "MSE", _cell("in_sample", "mse"))]
     else:
-        cols += [(S, "NRMSE", lambda e: _fmt(_g(e["in_sample"], "nrmse"), ".3f"))]
+        cols += [(S, "NRMSE", _cell("in_sample", "nrmse", spec=".3f"))]
     return cols
 
 

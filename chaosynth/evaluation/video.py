@@ -27,6 +27,7 @@ from chaosynth.evaluation.protocol import (
     plan,
     run_protocols,
 )
+from chaosynth.metrics.agreement import _psnr_from_mse
 from chaosynth.params import PredictParams
 from chaosynth.pixels import to_uint8
 from chaosynth.presets import KERNEL_OVERLAP, KERNEL_PATCH, TEXTURE_MIN_FRAMES
@@ -189,7 +190,7 @@ def evaluate_video(
     def in_sample(p, stage):
         new = synth(frames, t - s0 - 1, p, stage, start=s0)
         m = M.mse(frames[s0 + 1 :], new)
-        return {"mse": m, "psnr": M._psnr_from_mse(m, 255.0)}, new
+        return {"mse": m, "psnr": _psnr_from_mse(m, 255.0)}, new
 
     ev = Evaluation("video", summary, frames, truth)
     return run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample, on_progress=on_progress,

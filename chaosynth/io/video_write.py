@@ -31,7 +31,9 @@ from __future__ import annotations
 
 import gc
 import os
+from contextlib import AbstractContextManager
 from pathlib import Path
+from typing import Literal, Protocol
 
 import numpy as np
 
@@ -97,6 +99,16 @@ def _frame_to_uint8(frame, shape: tuple[int, int, int], index: int) -> np.ndarra
         arr = np.clip(arr, 0, 255).astype(np.uint8)
     arr = np.ascontiguousarray(arr)
     return arr[:, :, 0] if c == 1 else arr
+
+
+class _Backend(Protocol):
+    """What :class:`VideoWriter` needs of an encoder: one per format."""
+
+    def write(self, arr: np.ndarray) -> None: ...
+
+    def finish(self) -> None: ...
+
+    def abort(self) -> None: ...
 
 
 class _GIFBackend:
@@ -209,15 +221,15 @@ class VideoWriter:
         self.crf = int(crf)
         self.preset = str(preset)
         self.n_written = 0
-        self._atomic = None
-        self._backend = None
+        self._atomic: AbstractContextManager[Path] | None = None
+        self._backend: _Backend | None = None
 
     # context management -------------------------------------------------------
     def __enter__(self) -> VideoWriter:
         self.open()
         return self
 
-    def __exit__(self, exc_type, exc, tb) -> bool:
+    def __exit__(self, exc_type, exc, tb) -> Literal[False]:
         if self._atomic is None:
             return False
         if exc_type is None:

@@ -9,6 +9,7 @@ while it shows synthesized frames.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -46,13 +47,13 @@ def _resize(frames: np.ndarray, target: int) -> np.ndarray:
     return frames
 
 
-def tile_clips(clips: list[tuple[str, np.ndarray, np.ndarray | None]], *, target: int = 144,
+def tile_clips(clips: Sequence[tuple[str, np.ndarray, np.ndarray | None]], *, target: int = 144,
                max_columns: int = 5) -> np.ndarray:
     """Compose labelled clips side by side (a grid of at most ``max_columns``).
 
     Parameters
     ----------
-    clips : list of (label, frames [shape=(T, H, W[, C])] uint8, synthesized [shape=(T,)] bool or None)
+    clips : sequence of (label, frames [shape=(T, H, W[, C])] uint8, synthesized [shape=(T,)] bool or None)
         All of the same length T and frame size.  Where ``synthesized`` is true
         the tile's label strip is orange, else light grey.
     target : int

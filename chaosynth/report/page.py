@@ -15,7 +15,7 @@ _BETTER = {"MSE": min, "ang": min, "pos": min, "NRMSE": min, "PSNR": max, "SSIM"
 
 def _best_cells(cols, rows) -> set[tuple[int, int]]:
     """(row, col) of the best held-out and in-sample value per column."""
-    best = set()
+    best: set[tuple[int, int]] = set()
     for j, (group, header) in enumerate(cols):
         if group not in ("held-out", "in-sample"):
             continue
