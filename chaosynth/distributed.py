@@ -33,9 +33,13 @@ import re
 import socket
 import struct
 import time
+from typing import TYPE_CHECKING
 
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.executors import default_jobs, pin_blas_threads
+
+if TYPE_CHECKING:
+    from distributed import WorkerPlugin
 
 #: dask settings of the workers a ``LocalCluster`` starts.  The nanny's default
 #: ``MALLOC_TRIM_THRESHOLD_=65536`` fixes glibc's mmap threshold at 128 KiB, so
@@ -63,12 +67,12 @@ class DaskUnavailable(ChaosynthError):
 def _import_distributed():
     try:
         import distributed  # noqa: F401
-        from distributed import Client, LocalCluster, WorkerPlugin
+        from distributed import Client, LocalCluster
     except ImportError:
         raise DaskUnavailable(
             f"--scheduler needs dask.distributed, which is not installed; {INSTALL_HINT}"
         ) from None
-    return Client, LocalCluster, WorkerPlugin
+    return Client, LocalCluster
 
 
 def scheduler_timeout() -> float:
@@ -138,8 +142,11 @@ def probe_scheduler(address: str, timeout: float) -> None:
         raise DaskUnavailable(f"{address} is not a dask scheduler (it answered, but not with a dask handshake)")
 
 
-def _pin_plugin(worker_plugin_base):
-    class PinBLAS(worker_plugin_base):
+def _pin_plugin() -> WorkerPlugin:
+    """The worker plugin pinning BLAS threads (call after :func:`_import_distributed` succeeded)."""
+    from distributed import WorkerPlugin
+
+    class PinBLAS(WorkerPlugin):
         """Limit BLAS/OpenMP pools of each worker process to one thread."""
 
         name = "chaosynth-pin-blas"
@@ -223,7 +230,7 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
     ParameterError
         ``jobs`` < 1 or an empty address.
     """
-    Client, LocalCluster, WorkerPlugin = _import_distributed()
+    Client, LocalCluster = _import_distributed()
     address = str(scheduler).strip()
     if not address:
         raise ParameterError("scheduler: give 'local' or an address such as tcp://host:8786")
@@ -244,7 +251,7 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
                 cluster.close()
             raise DaskUnavailable(f"cannot start a local dask cluster of {n} workers ({type(exc).__name__}: {exc})") from None
         try:
-            client.register_plugin(_pin_plugin(WorkerPlugin), name="chaosynth-pin-blas")
+            client.register_plugin(_pin_plugin(), name="chaosynth-pin-blas")
         except Exception:
             client.close()
             cluster.close()

@@ -10,8 +10,11 @@ code is 1 when any clip failed.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import time
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -145,7 +148,7 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
 @force_option
 @json_option
 @click.pass_context
-def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jobs, scheduler, gray, crf, quiet,
+def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap, jobs, scheduler, gray, crf, quiet,
             force, as_json, **kw):
     """Extend every clip in FOLDER matching --pattern to --frames-factor times its length.
 
@@ -175,13 +178,14 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
         else:
             click.echo(line)
 
-    executor = close = None
-    records = []
+    executor: cf.Executor | None = None
+    close: Callable[[], None] | None = None
+    records: list[dict[str, Any]] = []
     claimed: dict[Path, Path] = {}
     try:
         for i, inp in enumerate(inputs, start=1):
             out = output_for(inp, dst, ext)
-            rec = {"input": str(inp), "output": str(out)}
+            rec: dict[str, Any] = {"input": str(inp), "output": str(out)}
             tag = f"[{i}/{len(inputs)}] {inp.name}"
             key = out.resolve()
             if key in claimed:
@@ -213,6 +217,7 @@ def command(ctx, folder, outdir, frames_factor, pattern, ext, patch, overlap, jo
                     cause = exc.__cause__ or exc
                     if not isinstance(cause, ChaosynthError):
                         # A crashed worker can leave a process pool broken: start afresh for the next clip.
+                        assert close is not None  # set with the executor
                         close()
                         executor = close = None
             records.append(rec)

@@ -84,12 +84,14 @@ class _Stages:
     """One stderr progress bar per stage label."""
 
     def __init__(self, quiet: bool):
-        self.quiet, self.label, self.bar = quiet, None, None
+        self.quiet = quiet
+        self.label: str | None = None
+        self.bar: Progress | None = None
 
     def __call__(self, label: str, done: int, total: int) -> None:
         if self.quiet:
             return
-        if label != self.label:
+        if label != self.label or self.bar is None:
             self.close()
             self.label, self.bar = label, Progress(label, self.quiet)
         self.bar(done, total)

@@ -199,7 +199,7 @@ def _bvh_input(inp, output, frames, start, render, render_fps, size, limits, hel
                                     on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
     t_synth = time.perf_counter()
     write_bvh_like(out, bvh, motion, keep=s + 1)
-    written = {"bvh": str(out)}
+    written: dict[str, str | int] = {"bvh": str(out)}
     if render is not None:
         written["render"] = str(render)
         written["render_frames"] = _render(render, skeleton, values, fps, render_fps, wh, quiet)
@@ -310,7 +310,7 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
     t_synth = time.perf_counter()
     result = motion.with_values(values, keep=s + 1)
     write_amc(out, result)
-    written = {"amc": str(out)}
+    written: dict[str, str | int] = {"amc": str(out)}
     if bvh is not None:
         from chaosynth.mocap.bvh import write_bvh
 

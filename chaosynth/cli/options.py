@@ -5,11 +5,15 @@ from __future__ import annotations
 import json
 import math
 import sys
+from typing import TYPE_CHECKING
 
 import click
 
 from chaosynth import presets
 from chaosynth.errors import ParameterError
+
+if TYPE_CHECKING:
+    from click._termui_impl import ProgressBar
 
 
 def int_list(value: str | None, name: str) -> tuple[int, ...] | None:
@@ -169,7 +173,7 @@ class Progress:
 
     def __init__(self, label: str, quiet: bool):
         self.label, self.quiet = label, quiet
-        self._bar = None
+        self._bar: ProgressBar[int] | None = None
         self._done = 0
 
     def __call__(self, done: int, total: int) -> None:
