@@ -29,3 +29,28 @@ def shared_data() -> Path:
     if not SHARED.is_dir():
         pytest.skip(f"shared data folder {SHARED} is absent (only in the development workspace)")
     return SHARED
+
+
+# The bundled CMU 07 skeleton and walk 07_01, parsed once (mocap and CLI tests).
+BUNDLED = Path(__file__).resolve().parents[1] / "samples"
+
+
+@pytest.fixture(scope="session")
+def skel07():
+    from chaosynth.mocap.asf import read_asf
+
+    return read_asf(BUNDLED / "07.asf")
+
+
+@pytest.fixture(scope="session")
+def walk07(skel07):
+    from chaosynth.mocap.amc import read_amc
+
+    return read_amc(BUNDLED / "07_01.amc", skel07)
+
+
+@pytest.fixture(scope="session")
+def walk07_positions(skel07, walk07):
+    from chaosynth.mocap.skeleton import forward_kinematics
+
+    return forward_kinematics(skel07, walk07.values)
