@@ -11,7 +11,7 @@ from click.testing import CliRunner
 
 from chaosynth.cli.main import main
 
-TREE = Path(__file__).resolve().parents[1] / "samples" / "tree.avi"
+TREE = Path(__file__).resolve().parents[2] / "samples" / "tree.avi"
 
 
 @pytest.fixture(scope="module")

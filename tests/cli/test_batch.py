@@ -15,7 +15,7 @@ from chaosynth.io.video import read_video, write_video
 N = 16  # frames per input clip
 
 
-SAMPLES = Path(__file__).resolve().parents[1] / "samples"
+SAMPLES = Path(__file__).resolve().parents[2] / "samples"
 
 
 @pytest.fixture(scope="module")

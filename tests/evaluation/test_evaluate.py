@@ -22,7 +22,7 @@ def small_clip(tmp_path_factory):
 
     from chaosynth.io.video import read_video, write_video
 
-    src = Path(__file__).resolve().parents[1] / "samples" / "tree.avi"
+    src = Path(__file__).resolve().parents[2] / "samples" / "tree.avi"
     frames = read_video(src, gray=True, max_frames=40).frames[:, 100:140, 140:180]
     path = tmp_path_factory.mktemp("clip") / "tree_small.avi"
     write_video(path, frames, 15.0)
