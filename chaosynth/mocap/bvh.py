@@ -1,18 +1,20 @@
-"""Moved to :mod:`chaosynth.mocap.formats.bvh`; this module keeps the old imports working."""
+"""Moved to :mod:`chaosynth.mocap.formats.bvh` (the maths to :mod:`chaosynth.mocap.bvh_kinematics`); this module keeps the old imports working."""
 
 from __future__ import annotations
 
-from chaosynth.mocap.formats.bvh import (  # noqa: F401 (re-exported)
-    _CHANNELS,
-    BVH,
+from chaosynth.mocap.bvh_kinematics import (  # noqa: F401 (re-exported)
     UNITS,
-    BVHText,
-    NumberFormat,
     _check_order,
-    _isnum,
     _scale,
     bvh_forward_kinematics,
     bvh_motion,
+)
+from chaosynth.mocap.formats.bvh import (  # noqa: F401 (re-exported)
+    _CHANNELS,
+    BVH,
+    BVHText,
+    NumberFormat,
+    _isnum,
     number_format,
     read_bvh,
     write_bvh,

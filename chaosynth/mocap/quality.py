@@ -25,6 +25,7 @@ Long synthesis (:func:`long_synthesis_report`)
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import TypedDict
 
 import numpy as np
 
@@ -32,14 +33,9 @@ from chaosynth.errors import ParameterError
 from chaosynth.evaluation.protocol import DEFAULT_TRAIN_FRACTION, split_point
 from chaosynth.mocap.asf import Skeleton
 from chaosynth.mocap.gait import foot_heights, foot_skating, forward_speed
+from chaosynth.mocap.model import decode_continuation, forecast_series
 from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
-from chaosynth.mocap.pipeline import (
-    MOCAP_DETREND,
-    decode_continuation,
-    fit_motion_model,
-    forecast_series,
-    level_series,
-)
+from chaosynth.mocap.pipeline import MOCAP_DETREND, fit_motion_model, level_series
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import bone_lengths, forward_kinematics, joint_names
 from chaosynth.params import PredictParams
@@ -52,8 +48,20 @@ __all__ = ["HORIZONS", "angle_channel_mask", "pose_errors", "held_out_errors", "
 #: Horizons of the held-out table, seconds.
 HORIZONS = (0.25, 0.5, 1.0)
 
+class QualityLimits(TypedDict):
+    """The pass thresholds of :func:`long_synthesis_report` (the type of :data:`LIMITS`)."""
+
+    gait_period_rel: float
+    std_ratio: tuple[float, float]
+    std_ratio_fail_fraction: float
+    std_ratio_floor: float
+    forward_speed_rel: float
+    skating_ratio: float
+    channel_jump_ratio: float
+
+
 #: Pass thresholds of :func:`long_synthesis_report`.
-LIMITS = {
+LIMITS: QualityLimits = {
     "gait_period_rel": 0.02,
     "std_ratio": (0.8, 1.2),
     "std_ratio_fail_fraction": 0.02,

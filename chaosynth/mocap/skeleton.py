@@ -101,6 +101,7 @@ class Bone:
     dof: tuple[str, ...] = ()
     limits: tuple[tuple[float, float], ...] = ()
 
+    # Defining __eq__ (and not __hash__) leaves the class unhashable, as its array fields are.
     def __eq__(self, other):
         if not isinstance(other, Bone):
             return NotImplemented
@@ -110,8 +111,6 @@ class Bone:
             and np.array_equal(self.direction, other.direction)
             and np.array_equal(self.axis, other.axis)
         )
-
-    __hash__ = None
 
 
 @dataclass(frozen=True, eq=False)
@@ -158,6 +157,7 @@ class Skeleton:
     def __post_init__(self):
         object.__setattr__(self, "_index", {b.name: i for i, b in enumerate(self.bones)})
 
+    # Defining __eq__ (and not __hash__) leaves the class unhashable, as its array fields are.
     def __eq__(self, other):
         if not isinstance(other, Skeleton):
             return NotImplemented
@@ -169,8 +169,6 @@ class Skeleton:
             and np.array_equal(self.root_orientation, other.root_orientation)
             and (self.version, self.documentation) == (other.version, other.documentation)
         )
-
-    __hash__ = None
 
     # -- bones -------------------------------------------------------------------
     @property

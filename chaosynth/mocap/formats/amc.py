@@ -40,6 +40,7 @@ class Motion:
     header : tuple of str
         Header lines kept verbatim (without line endings).
     frame_numbers : np.ndarray [shape=(T,), dtype=int]
+        None (the default) numbers the frames 1..T.
     fps : float
         Frames per second (AMC files do not store it; CMU uses 120).
     verbatim : tuple of tuple of str
@@ -56,10 +57,10 @@ class Motion:
     values: np.ndarray
     bone_order: tuple[str, ...] = ()
     header: tuple[str, ...] = DEFAULT_HEADER
-    frame_numbers: np.ndarray = field(default=None)
+    frame_numbers: np.ndarray | None = None
     fps: float = MOCAP_FPS
     verbatim: tuple = ()
-    verbatim_values: np.ndarray = field(default=None, repr=False)
+    verbatim_values: np.ndarray | None = field(default=None, repr=False)
 
     def __post_init__(self):
         vals = np.asarray(self.values, dtype=np.float64)
@@ -111,7 +112,7 @@ class Motion:
         writes them as they were read).
         """
         vals = np.asarray(values, dtype=np.float64)
-        first = int(self.frame_numbers[0]) if len(self.frame_numbers) else 1
+        first = int(self.frame_numbers[0]) if len(self.values) else 1  # frame_numbers has one per row
         n = min(int(keep), len(self.verbatim), len(vals))
         same = 0
         while same < n and np.array_equal(vals[same], self.verbatim_values[same]):

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import os
 import re
+from typing import Any
 
 import numpy as np
 
@@ -54,12 +55,14 @@ class _Parser:
         self.name = name
         self.meta = {"name": "", "version": ""}
         self.units = Units()
-        self.root = {"order": ROOT_CHANNELS, "axis": "XYZ", "position": (0.0, 0.0, 0.0),
-                     "orientation": (0.0, 0.0, 0.0)}  # fmt: skip
+        self.root_order: tuple[str, ...] = ROOT_CHANNELS
+        self.root_axis = "XYZ"
+        self.root_position: tuple[float, ...] = (0.0, 0.0, 0.0)
+        self.root_orientation: tuple[float, ...] = (0.0, 0.0, 0.0)
         self.root_seen = False
         self.doc: list[str] = []
         self.bones: list[dict] = []
-        self.bone = None  # block being read
+        self.bone: dict[str, Any] | None = None  # block being read
         self.limits_open = False
         self.hier: dict[str, str] = {}
         self.hier_lines: dict[str, int] = {}
@@ -97,14 +100,18 @@ class _Parser:
             bad = [t for t in order if t not in ROOT_CHANNELS]
             if bad or len(set(order)) != len(order):
                 raise self.err(lineno, f"root order {' '.join(tok[1:])!r} must use distinct TX TY TZ RX RY RZ")
-            self.root["order"] = order
+            self.root_order = order
         elif key == "axis":
             ax = tok[1].upper() if len(tok) > 1 else ""
             if sorted(ax) != ["X", "Y", "Z"]:
                 raise self.err(lineno, f"root axis {ax!r} must be a permutation of XYZ")
-            self.root["axis"] = ax
+            self.root_axis = ax
         elif key in ("position", "orientation"):
-            self.root[key] = self.floats(tok[1:], 3, lineno, f"root {key}")
+            values = self.floats(tok[1:], 3, lineno, f"root {key}")
+            if key == "position":
+                self.root_position = values
+            else:
+                self.root_orientation = values
         else:
             raise self.err(lineno, f"unknown root keyword {tok[0]!r}")
 
@@ -117,11 +124,11 @@ class _Parser:
             return
         b = self.bone
         if self.limits_open and line.lstrip().startswith("("):
-            self.add_limits(line, lineno)
+            self.add_limits(b, line, lineno)
             return
         self.limits_open = False
         if key == "end":
-            self.finish_bone(lineno)
+            self.finish_bone(b, lineno)
         elif key == "begin":
             raise self.err(lineno, f"'begin' inside the bone that starts at line {b['line']} (missing 'end')")
         elif key == "id":
@@ -158,13 +165,13 @@ class _Parser:
         elif key == "limits":
             b["limits_line"] = lineno
             self.limits_open = True
-            self.add_limits(line.split(None, 1)[1] if len(tok) > 1 else "", lineno)
+            self.add_limits(b, line.split(None, 1)[1] if len(tok) > 1 else "", lineno)
         elif key in ("bodymass", "cofmass"):
             pass
         else:
             raise self.err(lineno, f"unknown bone keyword {tok[0]!r}")
 
-    def add_limits(self, text, lineno):
+    def add_limits(self, b, text, lineno):
         rest = _PAIR.sub("", text).strip()
         if rest:
             raise self.err(lineno, f"limits must be '(lo hi)' pairs, found {rest!r}")
@@ -173,10 +180,9 @@ class _Parser:
             hi_v = to_float(hi, self.name, lineno, "limit", allow_inf=True)
             if lo_v > hi_v:
                 raise self.err(lineno, f"limit ({lo} {hi}) has lower bound above upper bound")
-            self.bone["limits"].append((lo_v, hi_v))
+            b["limits"].append((lo_v, hi_v))
 
-    def finish_bone(self, lineno):
-        b = self.bone
+    def finish_bone(self, b, lineno):
         start = b["line"]
         for key in ("name", "direction", "length"):
             if key not in b:
@@ -277,10 +283,10 @@ def _parse(lines: list[str], name: str) -> Skeleton:
     return Skeleton(
         name=p.meta["name"],
         units=p.units,
-        root_order=tuple(p.root["order"]),
-        root_axis=p.root["axis"],
-        root_position=_frozen(p.root["position"]),
-        root_orientation=_frozen(np.array(p.root["orientation"]) * to_deg),
+        root_order=tuple(p.root_order),
+        root_axis=p.root_axis,
+        root_position=_frozen(p.root_position),
+        root_orientation=_frozen(np.array(p.root_orientation) * to_deg),
         bones=bones,
         hierarchy=hierarchy,
         version=p.meta["version"],

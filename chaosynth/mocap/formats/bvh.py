@@ -283,7 +283,11 @@ def read_bvh(path: str | os.PathLike) -> BVH:
             out.append(to_float(tok, name, ln, what))
         return out
 
-    names, parents, offsets, channels, ends = [], [], [], [], []
+    names: list[str] = []
+    parents: list[int] = []
+    offsets: list[list[float]] = []
+    channels: list[tuple[str, ...]] = []
+    ends: list[tuple[int, np.ndarray]] = []
 
     def joint(parent: int):
         jname, _ = take(what="joint name")
@@ -372,9 +376,9 @@ def read_bvh(path: str | os.PathLike) -> BVH:
     if len(rows) != n_frames:
         raise fail(name, len(lines), f"file declares {n_frames} frames but has {len(rows)}")
     head = lines[:ln]
-    text = BVHText(name, head, frames_ln - 1, texts, row_lines, newline, number_format(texts))
+    layout = BVHText(name, head, frames_ln - 1, texts, row_lines, newline, number_format(texts))
     return BVH(names, np.array(parents), np.array(offsets, dtype=float).reshape(-1, 3), channels, ends,
-               np.array(rows, dtype=float).reshape(n_frames, n_ch), frame_time, text)  # fmt: skip
+               np.array(rows, dtype=float).reshape(n_frames, n_ch), frame_time, layout)  # fmt: skip
 
 
 def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion, *, keep: int | None = None) -> None:
