@@ -23,12 +23,17 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
 from chaosynth import presets
 from chaosynth.errors import InputError
+
+if TYPE_CHECKING:  # pragma: no cover
+    from chaosynth.embedding.estimate import EmbeddingEstimate
+    from chaosynth.embedding.skill import SkillSelection
+    from chaosynth.plots.video_analysis import AttractorView
 
 __all__ = ["MAX_PIXELS", "MIN_FRAMES", "PATCH", "SeriesAnalysis", "VideoAnalysis", "analyze_series", "analyze_video",
            "attractor", "hist_stats"]  # fmt: skip
@@ -57,8 +62,8 @@ class SeriesAnalysis:
     """
 
     summary: dict
-    estimate: object
-    selection: object = None
+    estimate: EmbeddingEstimate
+    selection: SkillSelection | None = None
 
 
 def analyze_series(
@@ -106,6 +111,7 @@ def analyze_series(
     """
     from chaosynth.embedding import estimate_embedding
     from chaosynth.embedding.estimate import default_max_lag
+    from chaosynth.predict.kernel import KernelPredictor
 
     x = np.asarray(values, dtype=np.float64)
     if x.ndim == 1:
@@ -122,7 +128,7 @@ def analyze_series(
 
         if on_stage is not None:
             on_stage("choosing lag and dimension by held-out forecast skill...")
-        opts = presets.SERIES_PARAMS.build().model_options()
+        opts = KernelPredictor(**presets.SERIES_PARAMS.kernel_options()).model_options()
         sel = select_by_skill(x, estimate=est, tune_kh=tune_kh, max_dim=max_dim, model_options=opts)
     chans = [
         {"name": n, "lag": int(l), "dim": int(d), "lag_rule": lr, "dim_rule": dr, "constant": bool(c)}
@@ -168,6 +174,7 @@ def attractor(frames: np.ndarray, row: int, col: int):
     """
     from chaosynth.errors import ChaosynthError
     from chaosynth.plots_video import attractor_projection
+    from chaosynth.predict.kernel import KernelPredictor
 
     t, h, w, c = frames.shape
     ph, pw = min(PATCH, h), min(PATCH, w)
@@ -177,20 +184,21 @@ def attractor(frames: np.ndarray, row: int, col: int):
     x = frames[:, y0 : y0 + ph, x0 : x0 + pw].reshape(t, -1).astype(np.float64)
     params = replace(presets.TEXTURE_PARAMS, method="kernel")
     try:
-        model = params.build().fit(x)
+        model = KernelPredictor(**params.kernel_options()).fit(x)  # what params.build() makes for "kernel"
         fitted = model.summary()
-        if fitted.layout is None:
+        layout = fitted.layout
+        if layout is None:
             return None, box, "the patch is constant"
         steps = t
         model.forecast(steps)
-        # the delay rows and the forecast states are the kernel's own arrays (no summary field)
-        traj = model.trajectory_
-        start = model.rows_[-1]
-        view = attractor_projection(model.rows_, traj, start, box, width=fitted.layout.width)
+        rows, traj = model.attractor()
+        if traj is None:  # pragma: no cover - a forecast of t >= 1 steps always has states
+            return None, box, "the forecast has no states"
+        view = attractor_projection(rows, traj, rows[-1], box, width=layout.width)
     except ChaosynthError as exc:
         return None, box, str(exc)
-    meta = {"box": list(box), "embedding_width": int(fitted.layout.width), "span": int(fitted.layout.span),
-            "rows": int(model.rows_.shape[0]), "forecast_steps": int(steps),
+    meta = {"box": list(box), "embedding_width": int(layout.width), "span": int(layout.span),
+            "rows": int(rows.shape[0]), "forecast_steps": int(steps),
             "explained_variance": [float(e) for e in view.explained],
             "neighbours": fitted.neighbours, "bandwidth": fitted.bandwidth}  # fmt: skip
     return view, meta, None
@@ -223,12 +231,12 @@ class VideoAnalysis:
     """
 
     summary: dict
-    estimate: object
+    estimate: EmbeddingEstimate
     lag_map: np.ndarray
     dim_map: np.ndarray
     constant_map: np.ndarray
     pixel: dict
-    attractor: object = None
+    attractor: AttractorView | None = None
     attractor_note: str | None = None
     note: str | None = None
 
@@ -356,7 +364,7 @@ def analyze_video(
         estimate=est,
         lag_map=np.median(lags, axis=-1).round().astype(int),
         dim_map=np.median(dims, axis=-1).round().astype(int),
-        constant_map=const.all(axis=-1),
+        constant_map=np.asarray(const.all(axis=-1)),  # an array (numpy's stubs allow a scalar too)
         pixel={"row": arow, "col": acol, "labels": labels, "channels": chans},
         attractor=view,
         attractor_note=why,

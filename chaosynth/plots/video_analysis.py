@@ -87,9 +87,9 @@ def attractor_projection(rows: np.ndarray, trajectory: np.ndarray, start: np.nda
     Parameters
     ----------
     rows : np.ndarray [shape=(R, P)]
-        Delay rows of the training series (``KernelPredictor.rows_``).
+        Delay rows of the training series (the first of ``KernelPredictor.attractor()``).
     trajectory : np.ndarray [shape=(S, P)]
-        Forecast states in the same coordinates (``KernelPredictor.trajectory_``).
+        Forecast states in the same coordinates (the second of ``KernelPredictor.attractor()``).
     start : np.ndarray [shape=(P,)]
         The state the forecast starts from.
     box : tuple

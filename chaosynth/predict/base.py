@@ -9,7 +9,7 @@ model are interchangeable, so ``--method`` and ``evaluate`` need no special case
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Callable, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any, Callable, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 
@@ -113,11 +113,13 @@ class Baseline:
 
 _REGISTRY: dict[str, Callable[..., Predictor]] = {}
 
+_P = TypeVar("_P", bound=Predictor)
 
-def register(name: str):
-    """Class decorator adding a predictor factory to the registry under ``name``."""
 
-    def deco(cls):
+def register(name: str) -> Callable[[type[_P]], type[_P]]:
+    """Class decorator adding a predictor factory to the registry under ``name`` (and setting its ``name``)."""
+
+    def deco(cls: type[_P]) -> type[_P]:
         _REGISTRY[name] = cls
         cls.name = name
         return cls
@@ -143,7 +145,7 @@ def available_methods() -> list[str]:
     return sorted(_REGISTRY)
 
 
-def make_predictor(name: str, **options) -> Predictor:
+def make_predictor(name: str, **options: Any) -> Predictor:
     """Build the predictor registered as ``name`` with keyword ``options``.
 
     Raises

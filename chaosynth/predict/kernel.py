@@ -27,11 +27,15 @@ the paper.
 
 from __future__ import annotations
 
-import numpy as np
+from collections.abc import Iterable, Sequence
+from typing import Any
 
-from chaosynth.embedding.delay import DelayLayout, cap_layout, embed
+import numpy as np
+from numpy.typing import ArrayLike
+
+from chaosynth.embedding.delay import CapReport, DelayLayout, cap_layout, embed
 from chaosynth.embedding.estimate import DIM_METHODS, EmbeddingEstimate, estimate_embedding
-from chaosynth.embedding.skill import MODEL_SELECT, SELECT_METHODS
+from chaosynth.embedding.skill import MODEL_SELECT, SELECT_METHODS, SkillSelection
 from chaosynth.errors import ParameterError
 from chaosynth.neighbours import pairwise_sq_dists, smallest_k
 from chaosynth.predict.base import ModelSummary, check_start, check_steps, register
@@ -61,7 +65,8 @@ def kernel_weights(d2: np.ndarray, scale2: np.ndarray | float, kernel: str) -> n
         Non-negative, summing to 1 along the last axis.
     """
     scale2 = np.asarray(scale2, dtype=np.float64)
-    u2 = d2 / np.maximum(scale2[..., None] if scale2.ndim else scale2, 1e-300)
+    u2: np.ndarray = d2 / np.maximum(scale2[..., None] if scale2.ndim else scale2, 1e-300)
+    w: np.ndarray
     if kernel == "gaussian":
         w = np.exp(-0.5 * (u2 - u2.min(axis=-1, keepdims=True)))
     else:
@@ -75,7 +80,8 @@ def kernel_weights(d2: np.ndarray, scale2: np.ndarray | float, kernel: str) -> n
             still = w.sum(axis=-1) <= 0
             if np.any(still):
                 w = np.where(still[..., None], 1.0, w)
-    return w / w.sum(axis=-1, keepdims=True)
+    normalised: np.ndarray = w / w.sum(axis=-1, keepdims=True)
+    return normalised
 
 
 #: Memory for one block of query-to-row distances in :func:`attractor_scale`.
@@ -147,7 +153,7 @@ def _scale_from(nn: np.ndarray, rows: np.ndarray) -> float:
     return s
 
 
-def _check_periods(periods) -> tuple[float, float]:
+def _check_periods(periods: Iterable[float]) -> tuple[float, float]:
     try:
         lo, hi = (float(p) for p in periods)
     except (TypeError, ValueError):
@@ -256,8 +262,8 @@ class KernelPredictor:
         neighbours: int = 8,
         bandwidth: float = 0.5,
         kernel: str = "gaussian",
-        lags=None,
-        dims=None,
+        lags: int | Sequence[int] | None = None,
+        dims: int | Sequence[int] | None = None,
         max_lag: int | None = None,
         max_dim: int = 10,
         dim_method: str = "fnn",
@@ -281,8 +287,8 @@ class KernelPredictor:
         loop_periods: tuple[float, float] = LOOP_PERIODS,
         seed: int = 0,
         select: str = MODEL_SELECT,
-        select_options: dict | None = None,
-    ):
+        select_options: dict[str, Any] | None = None,
+    ) -> None:
         self.neighbours = positive_int(neighbours, "neighbours")
         self.bandwidth = positive_float(bandwidth, "bandwidth")
         if kernel not in KERNELS:
@@ -323,7 +329,7 @@ class KernelPredictor:
         self.select = select
         self.select_options = dict(select_options or {})
 
-    def model_options(self) -> dict:
+    def model_options(self) -> dict[str, Any]:
         """The settings of the model itself (what skill selection fits for each candidate)."""
         names = ("neighbours", "bandwidth", "kernel", "univariate", "consistent", "pull", "auto", "standardize",
                  "clip", "max_span_fraction", "theiler", "branch", "local_linear", "ridge", "no_stall",
@@ -331,16 +337,17 @@ class KernelPredictor:
         return {k: getattr(self, k) for k in names}
 
     # ------------------------------------------------------------------ fit
-    def fit(self, x) -> KernelPredictor:
+    def fit(self, x: ArrayLike) -> KernelPredictor:
         """Estimate the embedding of ``x [shape=(T, C)]`` and store its attractor."""
         x = as_series(x, "x", min_length=8)
         t, c = x.shape
         self.n_frames_, self.n_channels_ = t, c
         self.x_ = x
         est = self.estimate
-        self.selection_ = None
-        self.cap_ = None
-        self.loop_period_ = None
+        self.selection_: SkillSelection | None = None
+        self.cap_: CapReport | None = None
+        self.loop_period_: float | None = None
+        self.trajectory_: np.ndarray | None = None
         self.no_stall_, self.stall_window_, self.stall_memory_ = self.no_stall, self.stall_window, self.stall_memory
         k_fit, h_fit = self.neighbours, self.bandwidth
         if est is None and self.select == "skill":
@@ -367,7 +374,7 @@ class KernelPredictor:
         if not active.any():
             # Nothing moves: every forecast is the constant frame.
             self.active_ = active
-            self.layout_ = None
+            self.layout_: DelayLayout | None = None
             return self
         self.active_ = active
         xa = x[:, active]
@@ -397,31 +404,32 @@ class KernelPredictor:
         self.rows_ = rows
         self.cand_ = rows[:-1]
         self.succ_ = rows[1:]
-        self.centre_ = self.cand_.mean(axis=0)
+        self.centre_: np.ndarray = self.cand_.mean(axis=0)
         cc = self.cand_ - self.centre_
         self.cand_c_ = cc
         if self.univariate:
             self.block_starts_ = layout.block_starts
             self.cand_norm_ = np.add.reduceat(cc * cc, self.block_starts_, axis=1)
-            self.scale_ = np.array([
+            self.scale_: np.ndarray = np.array([
                 attractor_scale(self.cand_[:, s : s + d], theiler=self.theiler)
                 for s, d in zip(layout.block_starts, layout.dims)
             ])
         else:
             self.cand_norm_ = np.einsum("ij,ij->i", cc, cc)
-            self.scale_ = attractor_scale(self.cand_, theiler=self.theiler)
+            self.scale_ = np.array(attractor_scale(self.cand_, theiler=self.theiler))  # shape (): one for all
         self.neighbours_ = min(k_fit, self.cand_.shape[0])
         self.bandwidth_ = h_fit
         if self.auto:
-            self.neighbours_, self.bandwidth_, self.loo_table_ = self._tune()
+            self.neighbours_, self.bandwidth_, self.loo_table_ = self._tune(layout)
         if self.loop:
-            self._apply_loop_rule()
+            self._apply_loop_rule(layout)
         return self
 
-    def _apply_loop_rule(self) -> None:
+    def _apply_loop_rule(self, layout: DelayLayout) -> None:
         """Set the fitted no-stall settings by the loop rule (:mod:`chaosynth.predict.no_stall`)."""
-        self.loop_period_ = dominant_period(self.x_, self.loop_periods)
-        rule = loop_settings(self.loop_period_, self.cand_.shape[0], self.neighbours_, self.layout_.span)
+        period = dominant_period(self.x_, self.loop_periods)
+        self.loop_period_ = period
+        rule = loop_settings(period, self.cand_.shape[0], self.neighbours_, layout.span)
         if rule is not None:
             self.no_stall_ = True
             self.stall_window_, self.stall_memory_ = rule
@@ -455,11 +463,38 @@ class KernelPredictor:
             loop_period=self.loop_period_,
         )
 
-    def _tune(self):
+    def attractor(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The attractor's delay rows and the states of the last forecast, for plotting it.
+
+        Both are in the model's own coordinates: the active channels
+        standardised (``standardize``) and delay-embedded (``summary().layout``).
+
+        Returns
+        -------
+        rows : np.ndarray [shape=(R, P)]
+            The training series' delay rows, in time order (the last is the
+            state of the last training frame).
+        trajectory : np.ndarray [shape=(steps, P)] or None
+            The states visited by the last :meth:`forecast` or
+            :meth:`forecast_from` (row ``i`` is the state after step ``i``);
+            None before any forecast, or after one of 0 steps.
+
+        Raises
+        ------
+        ParameterError
+            Before :meth:`fit`, or when no channel moves (the model has no
+            attractor; ``summary().layout`` is None).
+        """
+        require_fitted(self, "x_")
+        if self.layout_ is None:
+            raise ParameterError(f"{self.name}: no channel moves, so the model has no attractor")
+        return self.rows_, self.trajectory_
+
+    def _tune(self, layout: DelayLayout) -> tuple[int, float, dict[tuple[int, float], float]]:
         """Leave-one-out one-step error over the K x H grid (multivariate distances)."""
         cand, succ = self.cand_, self.succ_
         n = cand.shape[0]
-        newest = self.layout_.newest_columns
+        newest = layout.newest_columns
         d2 = pairwise_sq_dists(cand)
         w_loo = max(self.theiler, 1)
         idx = np.arange(n)
@@ -475,7 +510,7 @@ class KernelPredictor:
         zq = cand[q][:, newest]
         y1 = succ[:, newest][nb]  # (m, kmax, C)
         y0 = cand[:, newest][nb]
-        table = {}
+        table: dict[tuple[int, float], float] = {}
         best = (np.inf, self.neighbours_, self.bandwidth_)
         for k in K_GRID:
             if k > kmax:
@@ -490,8 +525,12 @@ class KernelPredictor:
         return best[1], best[2], table
 
     # ------------------------------------------------------------- forecast
-    def _neighbours(self, z: np.ndarray, banned: slice | None = None):
-        """Indices (k,) or (k, C) and squared distances of the nearest candidates."""
+    def _neighbours(self, z: np.ndarray, banned: slice | np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Indices (k,) or (k, C) and squared distances of the nearest candidates.
+
+        ``banned`` (the no-stall guard's forbidden rows, a slice or a boolean
+        mask over the candidates) is excluded in multivariate mode.
+        """
         zc = z - self.centre_
         if self.univariate:
             diff = self.cand_c_ - zc
@@ -508,12 +547,14 @@ class KernelPredictor:
         idx, vals = smallest_k(d2[None, :], self.neighbours_)
         return idx[0], vals[0]
 
-    def _weights(self, d2):
+    def _weights(self, d2: np.ndarray) -> np.ndarray:
         if self.univariate:
             return kernel_weights(d2.T, (self.bandwidth_ * self.scale_) ** 2, self.kernel).T  # (k, C)
         return kernel_weights(d2, (self.bandwidth_ * self.scale_) ** 2, self.kernel)
 
-    def _local_linear(self, z, idx, w, prop, mean_prop):
+    def _local_linear(
+        self, z: np.ndarray, idx: np.ndarray, w: np.ndarray, prop: np.ndarray, mean_prop: np.ndarray
+    ) -> np.ndarray:
         """Correction ``J (z - ybar)`` of a weighted local linear fit (dual form)."""
         y0 = self.cand_[idx]
         ybar = w @ y0
@@ -522,7 +563,8 @@ class KernelPredictor:
         g = a @ a.T
         lam = self.ridge * max(np.trace(g), 1e-300)
         coef = np.linalg.solve(g + lam * np.eye(g.shape[0]), a @ (z - ybar))
-        return r.T @ coef
+        correction: np.ndarray = r.T @ coef
+        return correction
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:
         """Iterate the model ``steps`` times from frame ``start`` of the training series.
@@ -537,7 +579,7 @@ class KernelPredictor:
         start = check_start(start, self.n_frames_)
         return self._run(self.x_[: start + 1], steps, "start")
 
-    def forecast_from(self, history, steps: int) -> np.ndarray:
+    def forecast_from(self, history: ArrayLike, steps: int) -> np.ndarray:
         """Iterate the model from the last state of an arbitrary ``history``.
 
         Parameters
@@ -586,7 +628,7 @@ class KernelPredictor:
         stall = self.no_stall_ and not self.univariate and NoStallGuard.applies(
             n_cand, self.stall_window_, self.neighbours_)
         guard = NoStallGuard(n_cand, self.stall_window_, self.stall_memory_, self.neighbours_) if stall else None
-        banned = None
+        banned: slice | np.ndarray | None = None
         for i in range(steps):
             idx, d2 = self._neighbours(z, banned)
             if not np.isfinite(d2).all():  # fewer admissible rows than neighbours

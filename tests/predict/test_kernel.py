@@ -158,6 +158,31 @@ def test_summary_before_fit_is_the_projects_error():
         make_predictor("kernel").summary()
 
 
+# ---------------------------------------------------------------- attractor()
+def test_attractor_gives_the_delay_rows_and_the_last_forecasts_states():
+    t = np.arange(200)
+    x = np.column_stack([np.sin(2 * np.pi * t / 23), np.full(len(t), 3.0)])
+    p = make_predictor("kernel", lags=[3, 2], dims=[4, 1]).fit(x)
+    rows, traj = p.attractor()
+    layout = p.summary().layout
+    assert rows.shape == (200 - layout.span, layout.width) and traj is None  # no forecast yet
+    z = (x[:, 0] - x[:, 0].mean()) / x[:, 0].std()  # the active channel, standardised
+    np.testing.assert_allclose(rows[-1], z[[-10, -7, -4, -1]], atol=1e-12)  # state of the last frame
+    fc = p.forecast(6)
+    rows2, traj = p.attractor()
+    assert rows2 is rows and traj.shape == (6, layout.width)
+    np.testing.assert_allclose(traj[-1, -1], (fc[-1, 0] - x[:, 0].mean()) / x[:, 0].std(), atol=1e-12)
+    p.forecast(0)
+    assert p.attractor()[1] is None  # a forecast of no steps visits no state
+
+
+def test_attractor_before_fit_or_without_motion_is_the_projects_error():
+    with pytest.raises(ParameterError, match="not fitted"):
+        make_predictor("kernel").attractor()
+    with pytest.raises(ParameterError, match="no channel moves"):
+        make_predictor("kernel").fit(np.ones((50, 2))).attractor()
+
+
 def test_baselines_summarise_their_method_only():
     x = paper_signals()["sine"][:100]
     for name in ("loop", "last", "lds", "pca-ar", "video-texture"):
