@@ -1,4 +1,5 @@
-"""``chaosynth series``: forecast a multivariate series jointly."""
+"""``chaosynth series``: forecast a multivariate series jointly (reads, calls
+:func:`chaosynth.forecast.forecast_series`, writes, prints)."""
 
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ from chaosynth.cli.options import (
     quiet_option,
 )
 from chaosynth.errors import InputError
+from chaosynth.forecast import forecast_series
 from chaosynth.io.atomic import check_output
 from chaosynth.io.series import write_series
 
@@ -74,34 +76,19 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     if select == "skill" and (params.lags is not None or params.dims is not None):
         raise InputError("--select skill chooses the lag and dimension: do not also give --lag or --dim")
     tune_kh = tune_kh and not (_given("neighbours") or _given("bandwidth"))
-    if select == "skill":
-        info("choosing lag and dimension by held-out forecast skill...", quiet)
-        model = params.build(select="skill", select_options={"tune_kh": tune_kh}).fit(s.values)
-    else:
-        model = params.build().fit(s.values)
-    new = model.forecast(steps)
-    write_series(out, np.vstack([s.values, new]), s.names, header=s.has_header)
-    summary = {"input": str(input), "output": str(out), "rows_in": int(s.values.shape[0]), "steps": steps,
-               "method": params.method, "seconds": round(time.perf_counter() - t0, 3)}
-    fitted = model.summary()
-    est = fitted.estimate
-    if est is not None:
-        summary["channels"] = [
-            {"name": n, "lag": int(l), "dim": int(d)} for n, l, d in zip(s.names, est.lags, est.dims)
-        ]
-        summary["neighbours"] = fitted.neighbours
-        summary["bandwidth"] = fitted.bandwidth
-        summary["select"] = select
-        sel = fitted.selection
-        if sel is not None:
-            summary["selection"] = sel.summary()
-            info(selection_line(sel), quiet)
-        cap = fitted.cap
-        if cap is not None and cap.n_capped:
-            summary["span_capped_channels"] = cap.n_capped
-            info(f"note: embedding span capped at {cap.max_span} samples for {cap.n_capped} channel(s) (input is short)", quiet)
+    result = forecast_series(s.values, steps, params=params, select=select, tune_kh=tune_kh, names=s.names,
+                             on_stage=lambda m: info(m, quiet))
+    write_series(out, np.vstack([s.values, result.values]), s.names, header=s.has_header)
+    head = {k: result.summary[k] for k in ("rows_in", "steps", "method")}
+    summary = {"input": str(input), "output": str(out), **head, "seconds": round(time.perf_counter() - t0, 3),
+               **{k: v for k, v in result.summary.items() if k not in head}}
+    fitted = result.fitted
+    if fitted.selection is not None:
+        info(selection_line(fitted.selection), quiet)
+    if "span_capped_channels" in summary:
+        info(f"note: embedding span capped at {fitted.cap.max_span} samples for {fitted.cap.n_capped} channel(s) "
+             "(input is short)", quiet)
     if as_json:
         emit_json(summary)
     else:
         info(f"wrote {out} ({s.values.shape[0]} input + {steps} forecast rows) in {summary['seconds']} s", quiet)
-
