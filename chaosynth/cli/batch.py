@@ -1,6 +1,6 @@
 """``chaosynth batch``: extend every clip in a folder (the texture pipeline, file after file).
 
-Each clip is read, continued by :func:`chaosynth.texture.pipeline.synthesize_texture`
+Each clip is read, continued by :func:`chaosynth.texture.extend.extend_clip`
 (in this process, with one executor shared by all clips) and written atomically
 to ``OUTDIR/<stem>.synth<ext>``.  A clip whose output already exists is skipped
 unless ``--force``, so an interrupted batch resumes where it stopped (outputs
@@ -30,7 +30,7 @@ from chaosynth.cli.options import (
     texture_grid_options,
 )
 from chaosynth.errors import ChaosynthError, InputError
-from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES
+from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES  # noqa: F401 (kept importable)
 
 WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
 
@@ -91,25 +91,16 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
                  crf: int, executor, quiet: bool, jobs: int | None = None) -> dict:
     """Read, extend and write one clip; returns the summary of ``texture --json``."""
     from chaosynth.io.video import VideoWriter, read_video
-    from chaosynth.texture.pipeline import synthesize_texture
+    from chaosynth.texture.extend import extend_clip
 
     t0 = time.perf_counter()
     clip = read_video(inp, gray=gray)
-    t = clip.n_frames
-    if t < MIN_FRAMES:
-        raise InputError(f"{inp.name}: {t} frames are too short for the embedding; give at least {MIN_FRAMES}")
-    total = max(t, int(round(frames_factor * t)))
-    n_new = total - t
-    from chaosynth.resources import check_texture_memory
-
-    check_texture_memory(clip.frames.shape, n_new, patch=patch, jobs=jobs, method=params.method,
-                         option=f"--frames-factor {frames_factor:g}")
     t_read = time.perf_counter()
     bar = Progress(f"{inp.name} patches", quiet)
     try:
-        new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap,
-                                        start=t - 1, executor=executor, on_progress=bar,
-                                        on_stage=lambda m: info(m, quiet))
+        new, stats = extend_clip(clip.frames, frames_factor, name=inp.name, params=params, patch=patch,
+                                 overlap=overlap, jobs=jobs, executor=executor, on_progress=bar,
+                                 on_stage=lambda m: info(m, quiet))
     finally:
         bar.close()
     t_synth = time.perf_counter()
@@ -119,10 +110,9 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
         for f in new:
             writer.write(f)
     t_end = time.perf_counter()
-    stats.pop("border_lines", None)
+    head = {k: stats.pop(k) for k in ("input_frames", "output_frames", "synthesized_frames", "size")}
     return {
-        "input_frames": t, "output_frames": total, "synthesized_frames": n_new,
-        "size": [clip.height, clip.width, clip.channels], "fps": clip.fps, **stats,
+        **head, "fps": clip.fps, **stats,
         "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
                    "write": round(t_end - t_synth, 3), "total": round(t_end - t0, 3)},
     }
