@@ -13,14 +13,15 @@ pipelines                   :func:`synthesize_texture` (``chaosynth texture``;
                             ``method="coherent"`` runs :func:`synthesize_coherent`,
                             the coherent renderer), :func:`synthesize_motion`,
                             :func:`synthesize_positions` (``chaosynth mocap``),
+                            :func:`forecast_series` (``chaosynth series``),
                             :func:`make_predictor` and :class:`PredictParams`
-                            (``chaosynth series``: fit a model to a series,
-                            forecast it)
+                            (fit a model to a series, forecast it)
 evaluation                  :func:`evaluate_video`, :func:`evaluate_motion`,
                             :func:`evaluate_series` (``chaosynth evaluate``)
-analysis                    :func:`estimate_embedding` (lag and dimension per
-                            channel), :func:`select_by_skill` (by held-out
-                            forecast skill) (``chaosynth analyze``)
+analysis                    :func:`analyze_series`, :func:`analyze_video`
+                            (``chaosynth analyze``), :func:`estimate_embedding`
+                            (lag and dimension per channel),
+                            :func:`select_by_skill` (by held-out forecast skill)
 defaults                    :mod:`presets` (every default of every command)
 readers and writers         :func:`read_video`, :func:`write_video`,
                             :func:`probe_video`, :func:`iter_video_frames`,
@@ -129,14 +130,17 @@ _EXPORTS: dict[str, str] = {
     "synthesize_texture": "chaosynth.texture.pipeline",
     "synthesize_coherent": "chaosynth.texture.coherent",
     "synthesize_motion": "chaosynth.mocap.pipeline",
-    "synthesize_positions": "chaosynth.mocap.pipeline",
+    "synthesize_positions": "chaosynth.mocap.positions",
+    "forecast_series": "chaosynth.forecast",
     "make_predictor": "chaosynth.predict",
     "PredictParams": "chaosynth.params",
     # evaluation
-    "evaluate_video": "chaosynth.evaluate",
-    "evaluate_motion": "chaosynth.evaluate",
-    "evaluate_series": "chaosynth.evaluate",
+    "evaluate_video": "chaosynth.evaluation",
+    "evaluate_motion": "chaosynth.evaluation",
+    "evaluate_series": "chaosynth.evaluation",
     # analysis
+    "analyze_series": "chaosynth.analysis",
+    "analyze_video": "chaosynth.analysis",
     "estimate_embedding": "chaosynth.embedding",
     "select_by_skill": "chaosynth.embedding.skill",
     # defaults
@@ -150,12 +154,12 @@ _EXPORTS: dict[str, str] = {
     "iter_video_frames": "chaosynth.io.video",
     "read_series": "chaosynth.io.series",
     "write_series": "chaosynth.io.series",
-    "read_asf": "chaosynth.mocap.asf",
-    "read_amc": "chaosynth.mocap.amc",
-    "write_amc": "chaosynth.mocap.amc",
-    "read_bvh": "chaosynth.mocap.bvh",
-    "write_bvh": "chaosynth.mocap.bvh",
-    "write_bvh_like": "chaosynth.mocap.bvh",
+    "read_asf": "chaosynth.mocap.formats.asf",
+    "read_amc": "chaosynth.mocap.formats.amc",
+    "write_amc": "chaosynth.mocap.formats.amc",
+    "read_bvh": "chaosynth.mocap.formats.bvh",
+    "write_bvh": "chaosynth.mocap.formats.bvh",
+    "write_bvh_like": "chaosynth.mocap.formats.bvh",
     # errors
     "ChaosynthError": "chaosynth.errors",
     "ParameterError": "chaosynth.errors",
@@ -166,6 +170,7 @@ __all__ = sorted(_EXPORTS)
 
 if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors; kept equal to _EXPORTS by a test
     from chaosynth import presets as presets
+    from chaosynth.analysis import analyze_series as analyze_series, analyze_video as analyze_video
     from chaosynth.embedding import estimate_embedding as estimate_embedding
     from chaosynth.embedding.skill import select_by_skill as select_by_skill
     from chaosynth.errors import (
@@ -173,11 +178,12 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors; kept equa
         InputError as InputError,
         ParameterError as ParameterError,
     )
-    from chaosynth.evaluate import (
+    from chaosynth.evaluation import (
         evaluate_motion as evaluate_motion,
         evaluate_series as evaluate_series,
         evaluate_video as evaluate_video,
     )
+    from chaosynth.forecast import forecast_series as forecast_series
     from chaosynth.io.series import read_series as read_series, write_series as write_series
     from chaosynth.io.video import (
         Clip as Clip,
@@ -187,13 +193,15 @@ if TYPE_CHECKING:  # pragma: no cover - for type checkers and editors; kept equa
         read_video as read_video,
         write_video as write_video,
     )
-    from chaosynth.mocap.amc import read_amc as read_amc, write_amc as write_amc
-    from chaosynth.mocap.asf import read_asf as read_asf
-    from chaosynth.mocap.bvh import read_bvh as read_bvh, write_bvh as write_bvh, write_bvh_like as write_bvh_like
-    from chaosynth.mocap.pipeline import (
-        synthesize_motion as synthesize_motion,
-        synthesize_positions as synthesize_positions,
+    from chaosynth.mocap.formats.amc import read_amc as read_amc, write_amc as write_amc
+    from chaosynth.mocap.formats.asf import read_asf as read_asf
+    from chaosynth.mocap.formats.bvh import (
+        read_bvh as read_bvh,
+        write_bvh as write_bvh,
+        write_bvh_like as write_bvh_like,
     )
+    from chaosynth.mocap.pipeline import synthesize_motion as synthesize_motion
+    from chaosynth.mocap.positions import synthesize_positions as synthesize_positions
     from chaosynth.params import PredictParams as PredictParams
     from chaosynth.predict import make_predictor as make_predictor
     from chaosynth.texture.coherent import synthesize_coherent as synthesize_coherent

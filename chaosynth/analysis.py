@@ -103,6 +103,15 @@ def analyze_series(
     ------
     InputError
         ``max_lag`` too large for the series.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from chaosynth.analysis import analyze_series
+    >>> wave = np.sin(2 * np.pi * np.arange(300) / 25)
+    >>> ch = analyze_series(wave, names=["s"]).summary["channels"][0]
+    >>> ch["name"], ch["lag"], str(ch["lag_rule"])
+    ('s', 5, 'first-minimum')
     """
     from chaosynth.embedding import estimate_embedding
     from chaosynth.embedding.estimate import default_max_lag
@@ -274,6 +283,21 @@ def analyze_video(
     ------
     InputError
         Too few frames, ``max_lag`` too large, no motion, or ``pixel`` outside the frame.
+
+    Examples
+    --------
+    A grey wave travelling two pixels a frame across 16x16 frames:
+
+    >>> import numpy as np
+    >>> from chaosynth.analysis import analyze_video
+    >>> t = np.arange(40)[:, None, None, None]
+    >>> x = np.arange(16)[None, None, :, None]
+    >>> clip = (127 + 100 * np.sin(2 * np.pi * (x - 2 * t) / 16)).astype(np.uint8).repeat(16, axis=1)
+    >>> result = analyze_video(clip)
+    >>> result.summary["frames"], result.summary["size"], result.lag_map.shape
+    (40, [16, 16, 1], (16, 16))
+    >>> result.summary["lag"]["median"], result.summary["dim"]["median"]
+    (2.0, 2.0)
     """
     from chaosynth.embedding import estimate_embedding
     from chaosynth.embedding.estimate import default_max_lag

@@ -54,6 +54,26 @@ def test_every_name_is_the_object_at_its_stable_path(name):
     assert name in dir(chaosynth)
 
 
+def test_the_library_functions_behind_the_commands_are_exported():
+    from chaosynth.analysis import analyze_series, analyze_video
+    from chaosynth.forecast import forecast_series
+
+    assert chaosynth.forecast_series is forecast_series
+    assert chaosynth.analyze_series is analyze_series and chaosynth.analyze_video is analyze_video
+
+
+@pytest.mark.parametrize("name, package", [
+    *((n, "chaosynth.evaluation") for n in ("evaluate_video", "evaluate_motion", "evaluate_series")),
+    *((n, "chaosynth.mocap.formats") for n in ("read_asf", "read_amc", "write_amc", "read_bvh", "write_bvh",
+                                               "write_bvh_like")),
+])
+def test_moved_names_are_read_from_their_new_homes(name, package):
+    """Not from the modules kept for old imports (``chaosynth.evaluate``, ``chaosynth.mocap.asf``, ...)."""
+    home = chaosynth._EXPORTS[name]
+    assert home == package or home.startswith(package + ".")
+    assert getattr(chaosynth, name).__module__.startswith(package + ".")
+
+
 def test_unknown_names_raise_attribute_error():
     with pytest.raises(AttributeError, match="has no attribute 'no_such_name'"):
         chaosynth.no_such_name  # noqa: B018
