@@ -43,77 +43,8 @@ Examples
 >>> issubclass(chaosynth.InputError, chaosynth.ChaosynthError)
 True
 
-Motion capture (from the repository root, which holds ``samples/``): read a
-skeleton and a walk, continue it, write it as AMC and as BVH
-(:func:`read_asf`, :func:`read_amc`, :func:`synthesize_motion`,
-:func:`write_amc`, :func:`write_bvh`, :func:`read_bvh`, :func:`write_bvh_like`):
-
->>> import tempfile
->>> from pathlib import Path
->>> import numpy as np
->>> skeleton = chaosynth.read_asf("samples/07.asf")
->>> walk = chaosynth.read_amc("samples/07_01.amc", skeleton)
->>> walk.values.shape
-(316, 62)
->>> values, stats = chaosynth.synthesize_motion(walk.values[:240], 300, skeleton=skeleton)
->>> values.shape
-(300, 62)
->>> tmp = tempfile.TemporaryDirectory()
->>> out = Path(tmp.name)
->>> chaosynth.write_amc(out / "walk.amc", walk.with_values(values, keep=240))
->>> chaosynth.read_amc(out / "walk.amc", skeleton).n_frames
-300
->>> chaosynth.write_bvh(out / "walk.bvh", skeleton, values, fps=walk.fps)
->>> bvh = chaosynth.read_bvh(out / "walk.bvh")
->>> bvh.motion.shape[0], round(1 / bvh.frame_time)
-(300, 120)
->>> chaosynth.write_bvh_like(out / "short.bvh", bvh, bvh.motion[:100])
->>> chaosynth.read_bvh(out / "short.bvh").motion.shape[0]
-100
->>> tmp.cleanup()
-
-Joint trajectories (:func:`synthesize_positions`): two joints circling, one a
-metre above the other, continued from 240 to 300 frames:
-
->>> t = np.arange(240) / 120.0
->>> path = np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t), 0 * t], axis=1)
->>> joints = np.stack([path, path + [0.0, 0.0, 1.0]], axis=1)
->>> new, stats = chaosynth.synthesize_positions(joints, 300)
->>> new.shape
-(300, 2, 3)
->>> bool(np.allclose(new[:240], joints))
-True
-
-Series files (:func:`write_series`, :func:`read_series`): CSV with a header,
-NPY or whitespace text, by extension:
-
->>> tmp = tempfile.TemporaryDirectory()
->>> chaosynth.write_series(f"{tmp.name}/xy.csv", np.array([[0.0, 1.5], [2.0, -1.0]]), ["x", "y"])
->>> series = chaosynth.read_series(f"{tmp.name}/xy.csv")
->>> series.names, series.values.tolist()
-(['x', 'y'], [[0.0, 1.5], [2.0, -1.0]])
->>> tmp.cleanup()
-
-The evaluation protocols (:func:`evaluate_series`, :func:`evaluate_video`,
-:func:`evaluate_motion`): every method on the same held-out split, a long
-synthesis and the paper's in-sample comparison:
-
->>> from chaosynth import PredictParams
->>> methods = {"last": PredictParams(method="last"), "kernel": PredictParams()}
->>> wave = np.sin(2 * np.pi * np.arange(160) / 20.0)[:, None]
->>> ev = chaosynth.evaluate_series(wave, methods)
->>> ev.summary["train_frames"], ev.summary["test_frames"]
-(107, 53)
->>> [ev.summary["heldout"][m]["valid_time"] for m in ("last", "kernel")]
-[1, 53]
->>> tt = np.arange(40)[:, None, None, None]
->>> xx = np.arange(16)[None, None, :, None]
->>> clip = (127 + 100 * np.sin(2 * np.pi * (xx - 2 * tt) / 16)).astype(np.uint8).repeat(16, axis=1)
->>> sorted(chaosynth.evaluate_video(clip, {"last": PredictParams(method="last")}).summary["heldout"]["last"])
-['mse', 'nrmse', 'psnr', 'seconds', 'ssim', 'valid_time']
->>> ev = chaosynth.evaluate_motion(skeleton, walk.values[:240], {"last": PredictParams(method="last")})
->>> ev.kind, ev.summary["frames"]
-('mocap', 240)
+Each exported function has an ``Examples`` section of its own (doctested by
+``tests/test_doctests.py``), e.g. ``help(chaosynth.forecast_series)``.
 """
 
 from __future__ import annotations

@@ -1,10 +1,8 @@
 """The numpydoc ``Examples`` of the public namespace run as doctests (``make test`` collects this file).
 
 The modules are those that define the functions of ``chaosynth.__all__``, the namespace itself,
-:mod:`chaosynth.presets` and the few others whose docstrings carry examples.  A module listed here
-whose functions have no example of their own yet (their examples sit in the namespace's docstring
-until the branches moving those modules are merged) is reported as skipped.  They run from the repository root (the motion-capture
-examples read ``samples/``).
+:mod:`chaosynth.presets` and the few others whose docstrings carry examples; each must hold at
+least one.  They run from the repository root (the motion-capture examples read ``samples/``).
 """
 
 from __future__ import annotations
@@ -19,7 +17,7 @@ import pytest
 import chaosynth
 
 ROOT = Path(__file__).resolve().parents[1]
-OTHERS = ["chaosynth.presets", "chaosynth.pixels", "chaosynth.periodicity"]
+OTHERS = ["chaosynth.presets", "chaosynth.pixels", "chaosynth.periodicity", "chaosynth.texture.extend"]
 
 
 def _modules() -> list[str]:
@@ -40,6 +38,5 @@ def test_examples(module_name, monkeypatch):
     for test in doctest.DocTestFinder(exclude_empty=True).find(module, module_name):
         runner.run(test, out=report.append)
     failed, attempted = runner.summarize(verbose=False)
-    if attempted == 0:
-        pytest.skip(f"{module_name}: no examples yet")
+    assert attempted > 0, f"{module_name}: no examples"
     assert failed == 0, "".join(report)

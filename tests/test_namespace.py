@@ -108,8 +108,12 @@ def _has_examples(obj) -> bool:
 
 @pytest.mark.parametrize("name", [n for n in chaosynth.__all__ if inspect.isfunction(getattr(chaosynth, n))])
 def test_every_exported_function_has_a_doctested_example(name):
-    """In its own docstring, or (for modules other branches are moving) in the namespace's examples."""
-    obj = getattr(chaosynth, name)
-    in_namespace = any(name + "(" in line for line in chaosynth.__doc__.splitlines()
-                       if line.lstrip().startswith(">>> "))
-    assert _has_examples(obj) or in_namespace, f"{name}: no Examples section"
+    """In its own docstring (``tests/test_doctests.py`` runs them)."""
+    assert _has_examples(getattr(chaosynth, name)), f"{name}: no Examples section"
+
+
+def test_the_namespace_docstring_stays_short():
+    """Its examples are about the namespace itself; each function's are in its own docstring."""
+    examples = [line for line in chaosynth.__doc__.splitlines() if line.lstrip().startswith(">>> ")]
+    assert len(examples) <= 4
+    assert not any(f"{name}(" in line for line in examples for name in chaosynth.__all__)

@@ -89,6 +89,20 @@ def evaluate_motion(
     ``last`` repeats the last encoded row: the pose freezes (the zero-velocity
     baseline of the motion-prediction literature, for angles and root-relative
     positions) while the root keeps its last ground velocity.
+
+    Examples
+    --------
+    From the repository root, which holds ``samples/``:
+
+    >>> from chaosynth.evaluation import evaluate_motion
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> from chaosynth.params import PredictParams
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> ev = evaluate_motion(skeleton, walk.values[:240], {"last": PredictParams(method="last")})
+    >>> ev.kind, ev.summary["frames"]
+    ('mocap', 240)
     """
     from chaosynth.mocap.motion import MotionEncoding
     from chaosynth.mocap.pipeline import synthesize_motion

@@ -57,6 +57,22 @@ def evaluate_series(
     ``saturation_excess`` counts values at or beyond the source's extremes and
     the histogram distance is in 1/255 of the range).  In-sample: ``mse`` and
     ``nrmse`` (over the source's sigma).
+
+    Examples
+    --------
+    A sine of period 20: the ``last`` baseline is right for one sample, the kernel
+    model for the whole held-out part.
+
+    >>> import numpy as np
+    >>> from chaosynth.evaluation import evaluate_series
+    >>> from chaosynth.params import PredictParams
+    >>> methods = {"last": PredictParams(method="last"), "kernel": PredictParams()}
+    >>> wave = np.sin(2 * np.pi * np.arange(160) / 20.0)[:, None]
+    >>> ev = evaluate_series(wave, methods)
+    >>> ev.summary["train_frames"], ev.summary["test_frames"]
+    (107, 53)
+    >>> [ev.summary["heldout"][m]["valid_time"] for m in ("last", "kernel")]
+    [1, 53]
     """
     x = np.asarray(values, dtype=np.float64)
     if x.ndim == 1:

@@ -148,6 +148,20 @@ def evaluate_video(
         keys (``grain``, ``grain_first``, ``seam_score``, ``structure_ratio``,
         ``off_palette``, ...);
         ``summary["in_sample"][m]`` ``mse``/``psnr``.
+
+    Examples
+    --------
+    A grey wave travelling across 16x16 frames, the ``last`` baseline only:
+
+    >>> import numpy as np
+    >>> from chaosynth.evaluation import evaluate_video
+    >>> from chaosynth.params import PredictParams
+    >>> t = np.arange(40)[:, None, None, None]
+    >>> x = np.arange(16)[None, None, :, None]
+    >>> clip = (127 + 100 * np.sin(2 * np.pi * (x - 2 * t) / 16)).astype(np.uint8).repeat(16, axis=1)
+    >>> ev = evaluate_video(clip, {"last": PredictParams(method="last")})
+    >>> sorted(ev.summary["heldout"]["last"])
+    ['mse', 'nrmse', 'psnr', 'seconds', 'ssim', 'valid_time']
     """
     from chaosynth.texture.patches import PatchGrid
     from chaosynth.texture.pipeline import synthesize_texture

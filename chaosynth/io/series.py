@@ -111,6 +111,18 @@ def read_series(path: str | os.PathLike[str]) -> Series:
     InputError
         Missing file, unreadable content, ragged rows, non-numbers (with the line),
         NaN or infinite values.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from chaosynth.io.series import read_series
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> _ = (Path(tmp.name) / "xy.csv").write_text("x,y\\n0,1.5\\n2,-1\\n")
+    >>> series = read_series(Path(tmp.name) / "xy.csv")
+    >>> series.names, series.values.tolist(), series.has_header
+    (['x', 'y'], [[0.0, 1.5], [2.0, -1.0]], True)
+    >>> tmp.cleanup()
     """
     p = input_file(path)
     if p.suffix.lower() == ".npy":
@@ -156,7 +168,25 @@ def read_series(path: str | os.PathLike[str]) -> Series:
 
 
 def write_series(path: str | os.PathLike[str], values: np.ndarray, names: list[str] | None = None, *, header: bool = True) -> None:
-    """Write ``values [shape=(T, C)]`` as CSV or NPY (by extension), atomically."""
+    """Write ``values [shape=(T, C)]`` as CSV or NPY (by extension), atomically.
+
+    Examples
+    --------
+    CSV with a header, NPY or whitespace text, by extension:
+
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from chaosynth.io.series import read_series, write_series
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_series(f"{tmp.name}/xy.csv", np.array([[0.0, 1.5], [2.0, -1.0]]), ["x", "y"])
+    >>> series = read_series(f"{tmp.name}/xy.csv")
+    >>> series.names, series.values.tolist()
+    (['x', 'y'], [[0.0, 1.5], [2.0, -1.0]])
+    >>> write_series(f"{tmp.name}/xy.npy", series.values, series.names)
+    >>> read_series(f"{tmp.name}/xy.npy").values.tolist()
+    [[0.0, 1.5], [2.0, -1.0]]
+    >>> tmp.cleanup()
+    """
     p = Path(path)
     values = np.asarray(values, dtype=np.float64)
     if values.ndim != 2:

@@ -159,6 +159,23 @@ def synthesize_motion(
         clamped, root shifted to keep the feet); the rest is synthesised.
     stats : dict
         Frames, channels embedded and carried, lag/dim summary, timings.
+
+    Examples
+    --------
+    Continue the first 240 frames of a walk to 300 (from the repository root,
+    which holds ``samples/``):
+
+    >>> import numpy as np
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> from chaosynth.mocap.pipeline import synthesize_motion
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> values, stats = synthesize_motion(walk.values[:240], 300, skeleton=skeleton)
+    >>> values.shape
+    (300, 62)
+    >>> bool(np.array_equal(values[:240], walk.values[:240]))
+    True
     """
     if isinstance(motion, Motion):
         if skeleton is not None and skeleton is not motion.skeleton and skeleton != motion.skeleton:

@@ -92,6 +92,22 @@ def synthesize_positions(
     -------
     positions : np.ndarray [shape=(n_total, J, 3)]
     stats : dict
+
+    Examples
+    --------
+    Two joints circling, one a metre above the other, continued from 240 to 300
+    frames:
+
+    >>> import numpy as np
+    >>> from chaosynth.mocap.positions import synthesize_positions
+    >>> t = np.arange(240) / 120.0
+    >>> path = np.stack([np.cos(2 * np.pi * t), np.sin(2 * np.pi * t), 0 * t], axis=1)
+    >>> joints = np.stack([path, path + [0.0, 0.0, 1.0]], axis=1)
+    >>> new, stats = synthesize_positions(joints, 300)
+    >>> new.shape
+    (300, 2, 3)
+    >>> bool(np.allclose(new[:240], joints))
+    True
     """
     p = np.asarray(positions, dtype=np.float64)
     if p.ndim != 3 or p.shape[2] != 3 or p.shape[1] < 1:

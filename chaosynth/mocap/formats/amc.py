@@ -144,6 +144,16 @@ def read_amc(path: str | os.PathLike, skeleton: Skeleton, *, fps: float = MOCAP_
     InputError
         A bone the skeleton lacks, a wrong number of values, a non-number, a
         frame with missing bones, no frames; the message names the file and line.
+
+    Examples
+    --------
+    From the repository root, which holds ``samples/``:
+
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> walk = read_amc("samples/07_01.amc", read_asf("samples/07.asf"))
+    >>> walk.n_frames, walk.values.shape, walk.fps
+    (316, (316, 62), 120.0)
     """
     name, lines = read_lines(path)
     return _parse(lines, skeleton, name, fps)
@@ -287,6 +297,26 @@ def write_amc(path: str | os.PathLike, motion: Motion, *, decimals: int = 6) -> 
     ------
     ParameterError
         Non-finite values or a bad ``decimals``.
+
+    Examples
+    --------
+    Write the first 100 frames of a walk and read them back (from the repository
+    root, which holds ``samples/``):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> import numpy as np
+    >>> from chaosynth.mocap.formats.amc import read_amc, write_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> out = Path(tmp.name) / "walk.amc"
+    >>> write_amc(out, walk.with_values(walk.values[:100], keep=100))
+    >>> again = read_amc(out, skeleton)
+    >>> again.n_frames, bool(np.array_equal(again.values, walk.values[:100]))
+    (100, True)
+    >>> tmp.cleanup()
     """
     if not isinstance(motion, Motion):
         raise ParameterError(f"motion: expected a Motion, got {type(motion).__name__}")

@@ -39,6 +39,15 @@ def read_asf(path: str | os.PathLike) -> Skeleton:
     ------
     InputError
         Unreadable or malformed file; the message names the file and line.
+
+    Examples
+    --------
+    From the repository root, which holds ``samples/``:
+
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> skeleton.root_order, len(skeleton.bones)
+    (('TX', 'TY', 'TZ', 'RX', 'RY', 'RZ'), 30)
     """
     name, lines = read_lines(path)
     return _parse(lines, name)

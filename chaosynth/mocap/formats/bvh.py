@@ -116,6 +116,23 @@ def write_bvh(
         Length unit of OFFSETs and root positions.
     decimals : int
         Digits after the decimal point.
+
+    Examples
+    --------
+    A walk's AMC values as BVH (from the repository root, which holds ``samples/``):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> from chaosynth.mocap.formats.bvh import read_bvh, write_bvh
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_bvh(Path(tmp.name) / "walk.bvh", skeleton, walk.values, fps=walk.fps)
+    >>> read_bvh(Path(tmp.name) / "walk.bvh").motion.shape[0]
+    316
+    >>> tmp.cleanup()
     """
     if not (np.isfinite(fps) and fps > 0):
         raise ParameterError(f"fps: must be a positive number, got {fps!r}")
@@ -254,6 +271,25 @@ def read_bvh(path: str | os.PathLike) -> BVH:
         channels of the hierarchy, no ``MOTION``, ``Frames: 0``, an unknown
         channel name, a non-number or non-finite value ...); the message
         names the file and line.
+
+    Examples
+    --------
+    Read back a BVH written from a walk (from the repository root, which holds
+    ``samples/``):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> from chaosynth.mocap.formats.bvh import read_bvh, write_bvh
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> write_bvh(Path(tmp.name) / "walk.bvh", skeleton, walk.values[:50], fps=walk.fps)
+    >>> bvh = read_bvh(Path(tmp.name) / "walk.bvh")
+    >>> bvh.motion.shape[0], round(1 / bvh.frame_time)
+    (50, 120)
+    >>> tmp.cleanup()
     """
     name, lines = read_lines(path)
     with open(path, "rb") as fh:
@@ -394,6 +430,27 @@ def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion, *, keep: int | Non
     motion : np.ndarray [shape=(T, N)]
         Channel values in file order.
     keep : int, optional
+
+    Examples
+    --------
+    Keep a BVH's hierarchy, write other motion (here its first 20 frames; from the
+    repository root, which holds ``samples/``):
+
+    >>> import tempfile
+    >>> from pathlib import Path
+    >>> from chaosynth.mocap.formats.amc import read_amc
+    >>> from chaosynth.mocap.formats.asf import read_asf
+    >>> from chaosynth.mocap.formats.bvh import read_bvh, write_bvh, write_bvh_like
+    >>> skeleton = read_asf("samples/07.asf")
+    >>> walk = read_amc("samples/07_01.amc", skeleton)
+    >>> tmp = tempfile.TemporaryDirectory()
+    >>> out = Path(tmp.name)
+    >>> write_bvh(out / "walk.bvh", skeleton, walk.values[:50], fps=walk.fps)
+    >>> bvh = read_bvh(out / "walk.bvh")
+    >>> write_bvh_like(out / "short.bvh", bvh, bvh.motion[:20])
+    >>> read_bvh(out / "short.bvh").motion.shape[0]
+    20
+    >>> tmp.cleanup()
     """
     if bvh.text is None:
         raise ParameterError("bvh: has no text layout (read it with read_bvh)")
