@@ -54,6 +54,26 @@ def test_every_name_is_the_object_at_its_stable_path(name):
     assert name in dir(chaosynth)
 
 
+def test_the_library_functions_behind_the_commands_are_exported():
+    from chaosynth.analysis import analyze_series, analyze_video
+    from chaosynth.forecast import forecast_series
+
+    assert chaosynth.forecast_series is forecast_series
+    assert chaosynth.analyze_series is analyze_series and chaosynth.analyze_video is analyze_video
+
+
+@pytest.mark.parametrize("name, package", [
+    *((n, "chaosynth.evaluation") for n in ("evaluate_video", "evaluate_motion", "evaluate_series")),
+    *((n, "chaosynth.mocap.formats") for n in ("read_asf", "read_amc", "write_amc", "read_bvh", "write_bvh",
+                                               "write_bvh_like")),
+])
+def test_moved_names_are_read_from_their_new_homes(name, package):
+    """Not from the modules kept for old imports (``chaosynth.evaluate``, ``chaosynth.mocap.asf``, ...)."""
+    home = chaosynth._EXPORTS[name]
+    assert home == package or home.startswith(package + ".")
+    assert getattr(chaosynth, name).__module__.startswith(package + ".")
+
+
 def test_unknown_names_raise_attribute_error():
     with pytest.raises(AttributeError, match="has no attribute 'no_such_name'"):
         chaosynth.no_such_name  # noqa: B018
@@ -88,8 +108,12 @@ def _has_examples(obj) -> bool:
 
 @pytest.mark.parametrize("name", [n for n in chaosynth.__all__ if inspect.isfunction(getattr(chaosynth, n))])
 def test_every_exported_function_has_a_doctested_example(name):
-    """In its own docstring, or (for modules other branches are moving) in the namespace's examples."""
-    obj = getattr(chaosynth, name)
-    in_namespace = any(name + "(" in line for line in chaosynth.__doc__.splitlines()
-                       if line.lstrip().startswith(">>> "))
-    assert _has_examples(obj) or in_namespace, f"{name}: no Examples section"
+    """In its own docstring (``tests/test_doctests.py`` runs them)."""
+    assert _has_examples(getattr(chaosynth, name)), f"{name}: no Examples section"
+
+
+def test_the_namespace_docstring_stays_short():
+    """Its examples are about the namespace itself; each function's are in its own docstring."""
+    examples = [line for line in chaosynth.__doc__.splitlines() if line.lstrip().startswith(">>> ")]
+    assert len(examples) <= 4
+    assert not any(f"{name}(" in line for line in examples for name in chaosynth.__all__)
