@@ -165,7 +165,7 @@ def check_memory(need: int, option: str, detail: str, *, per_unit: int | None = 
                      f"but {format_bytes(avail)} is available{hint}")
 
 
-def check_texture_memory(shape: tuple[int, int, int, int], n_new: int, *, patch: int, jobs: int | None,
+def check_texture_memory(shape: tuple[int, int, int, int], n_new: int, *, patch: int | None, jobs: int | None,
                          method: str, option: str, available: int | None = None) -> None:
     """:func:`check_memory` for a texture run of ``n_new`` frames after a clip of ``shape`` (T, H, W, C)."""
     from chaosynth.parallel import default_jobs
