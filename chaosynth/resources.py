@@ -174,7 +174,7 @@ def check_texture_memory(shape: tuple[int, int, int, int], n_new: int, *, patch:
     workers = min(default_jobs(), jobs) if jobs else default_jobs()
     fixed = texture_memory(t, h, w, c, 0, patch=patch, workers=workers, method=method)
     per = texture_memory(t, h, w, c, 1, patch=patch, workers=workers, method=method) - fixed
-    detail = f"{w}x{h}x{c} frames, {n_new} new, --patch {patch}, {workers} worker(s)"
+    detail = f"{w}x{h}x{c} frames, {n_new} new, --patch {patch if patch is not None else 'auto'}, {workers} worker(s)"
     check_memory(fixed + per * n_new, option, detail, per_unit=per, fixed=fixed, available=available)
 
 
