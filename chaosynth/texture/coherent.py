@@ -162,6 +162,16 @@ class CoherentParams:
         Cross-fade a change of moment only where a cut would take the frame's
         predicted change above the cap (the rest are cut, keeping the
         source's grain); ``False``: fade every change.
+    feather : float
+        Where the error on a cut (per pixel and channel) stays above
+        ``feather`` times the clip's typical frame step (mean squared), the cut
+        goes over to a linear ramp across the whole overlap band (fully at
+        twice it); a band over the whole of a sliver patch at the frame's edge
+        keeps what is placed.  Where no moment fits its neighbours the cut
+        had nowhere good to go and left a straight edge between a bright and
+        a dark moment (HD flame crop); a spatial blend of two flame colours
+        stays on the palette (off-palette 0.007% -> 0.014%), unlike a blend
+        in time.  0 = cuts only.
     """
 
     patch: int | None = None
@@ -191,6 +201,7 @@ class CoherentParams:
     w_jump: float = 30.0
     jump_cap: float = 0.5
     fade_needed: bool = True
+    feather: float = 0.01
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -210,7 +221,7 @@ class CoherentParams:
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
         for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature",
-                     "w_junction", "w_jump", "jump_cap"):
+                     "w_junction", "w_jump", "jump_cap", "feather"):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -507,7 +518,8 @@ def synthesize_coherent(
                 a = fade_left[i] / (p.fade + 1.0)
                 piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
                 fade_left[i] -= 1
-            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts)[..., None]
+            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts,
+                             feather_err=p.feather * pix_step)[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
             key = (y1 - y0, x1 - x0)

@@ -74,7 +74,7 @@ def smooth_cut(err: np.ndarray, *, sigma: float = 2.0) -> np.ndarray:
 
 
 def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: float = 1.0,
-             exact: bool = True) -> np.ndarray:
+             exact: bool = True, feather_err: float = 0.0) -> np.ndarray:
     """Weight of ``new`` per pixel when it is laid over ``old``.
 
     Parameters
@@ -87,6 +87,10 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
         Gaussian sigma (pixels) of the softened cut; 0 for a hard cut.
     exact : bool
         :func:`min_cut` (dynamic programming), or the faster :func:`smooth_cut`.
+    feather_err : float
+        Where the error on the cut (per pixel and channel, smoothed along it)
+        exceeds this, the cut goes over to a linear ramp across the whole band,
+        fully at twice it (no cut has a good place to go there); 0: never.
 
     Returns
     -------
@@ -105,11 +109,9 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
     left = _leading(placed[h // 2 :, :].any(axis=0))
     cutter = min_cut if exact else smooth_cut
     if left > 0:
-        cut = cutter(err[:, :left])
-        alpha *= (np.arange(w)[None, :] > cut[:, None]).astype(np.float32)
+        alpha *= _band(err[:, :left], cutter, w, feather_err * new.shape[-1] if feather_err > 0 else 0.0)
     if top > 0:
-        cut = cutter(err[:top, :].T)
-        alpha *= (np.arange(h)[:, None] > cut[None, :]).astype(np.float32)
+        alpha *= _band(err[:top, :].T, cutter, h, feather_err * new.shape[-1] if feather_err > 0 else 0.0).T
     outside = placed.copy()  # placed pixels in neither band (odd shapes at the frame's edges): keep them
     outside[:top] = False
     outside[:, :left] = False
@@ -120,6 +122,23 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
         alpha = cv2.GaussianBlur(alpha, (0, 0), soften, borderType=cv2.BORDER_REPLICATE)
     alpha[~placed] = 1.0
     return alpha
+
+
+def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
+    """Weight of the new patch [shape=(rows, n)] across a band ``err`` [shape=(rows, width)] cut by ``cutter``."""
+    cut = cutter(err)
+    step = (np.arange(n)[None, :] > cut[:, None]).astype(np.float32)
+    if thr <= 0:
+        return step
+    import cv2
+
+    e = err[np.arange(err.shape[0]), cut].astype(np.float32)[:, None]
+    if e.shape[0] > 1:
+        e = cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=max(1.0, err.shape[1] / 2), borderType=cv2.BORDER_REPLICATE)
+    f = np.clip(e.reshape(-1, 1) / thr - 1.0, 0.0, 1.0)
+    # a band over the whole patch (a sliver at the frame's edge) keeps what is placed instead
+    ramp = np.minimum((np.arange(n, dtype=np.float32) + 0.5) / err.shape[1], 1.0)[None, :] if err.shape[1] < n else 0.0
+    return (1 - f) * step + f * ramp
 
 
 def _leading(flags: np.ndarray) -> int:

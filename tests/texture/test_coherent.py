@@ -108,6 +108,23 @@ def test_cut_mask_keeps_placed_side_and_fills_the_rest():
     assert (m[:, :2] == 0).all() and (m[:, 2:] == 1).all()
 
 
+def test_cut_mask_feathers_a_band_where_no_cut_fits():
+    placed = np.zeros((12, 12), bool)
+    placed[:, :6] = True  # a left band of 6 columns
+    old = np.zeros((12, 12, 3), np.float32)
+    bright = np.full((12, 12, 3), 200.0, np.float32)  # differs from what is placed everywhere
+    step = cut_mask(bright, old, placed, soften=0, feather_err=200.0 ** 2)  # error 200^2 per channel: at the threshold
+    ramp = cut_mask(bright, old, placed, soften=0, feather_err=100.0 ** 2)  # above twice it
+    assert set(np.unique(step[:, :6])) <= {0.0, 1.0}
+    row = ramp[5, :7]
+    assert np.allclose(row[:6], (np.arange(6) + 0.5) / 6) and row[6] == 1.0  # a ramp across the whole band
+    same = cut_mask(old + 1, old, placed, soften=0, feather_err=2.0)  # error under the threshold: unchanged
+    assert np.array_equal(same, cut_mask(old + 1, old, placed, soften=0))
+    sliver = np.ones((12, 12), bool)[:, :5]  # a band over the whole of a 5-column patch keeps what is placed
+    m = cut_mask(bright[:, :5], old[:, :5], sliver, soften=0, feather_err=50.0 ** 2)
+    assert (m == 0).all()
+
+
 def test_feather_weights_ramp():
     w = feather_weights(6, 6, 3)[..., 0]
     assert w.shape == (6, 6) and w[2, 2] == 1.0 and np.isclose(w[0, 2], 1 / 3)
