@@ -313,16 +313,17 @@ def synthesize_coherent(
     t0 = time.perf_counter()
     if on_stage:
         on_stage("measuring the clip: patch size, distances between moments, lag and dimension")
+    # the automatic settings, resolved once (the stats report them)
     if p.patch is None:
-        size, ov = auto_patch(frames)
-        p = replace(p, patch=size, overlap=ov if p.overlap is None or p.overlap >= size else p.overlap)
-    elif p.overlap is None:
-        p = replace(p, overlap=default_overlap(p.patch))
-    if p.factor is None:
-        p = replace(p, factor=max(4, int(p.patch) // 8))
-    if p.fade is None:
-        p = replace(p, fade=2 if blend_off_palette(frames) <= 0.001 else 0)
-    patch, overlap = int(p.patch), int(p.overlap)
+        patch, ov = auto_patch(frames)
+        overlap = ov if p.overlap is None or p.overlap >= patch else p.overlap
+    else:
+        patch = p.patch
+        overlap = default_overlap(patch) if p.overlap is None else p.overlap
+    factor = max(4, int(patch) // 8) if p.factor is None else p.factor
+    fade = (2 if blend_off_palette(frames) <= 0.001 else 0) if p.fade is None else p.fade
+    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade)
+    patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
     grid = PatchGrid(H + pad, W + pad, patch=patch, overlap=overlap)
@@ -333,7 +334,7 @@ def synthesize_coherent(
 
     home = boxes_at(pad // 2, pad // 2)
     n_p = len(base)
-    D = patch_distance_tables(frames, [b if b[1] > b[0] and b[3] > b[2] else (0, 1, 0, 1) for b in home], p.factor)
+    D = patch_distance_tables(frames, [b if b[1] > b[0] and b[3] > b[2] else (0, 1, 0, 1) for b in home], factor)
     lag, dim = clip_lag_dim(frames) if (p.lag is None or p.dim is None) else (p.lag, p.dim)
     lag, dim = int(p.lag or lag), int(p.dim or dim)
     margin = int(p.margin)
@@ -367,9 +368,9 @@ def synthesize_coherent(
     still_any = bool(still.any())
     still_value = frames[0][still].astype(np.float32)
     # a track leaves the clip early enough to cross-fade from its last frames
-    last_run = max(lo + 1, T - 1 - int(p.fade))
+    last_run = max(lo + 1, T - 1 - int(fade))
     kk = min(p.neighbours, n_sel)
-    budget = p.w_jump > 0 or (p.fade_needed and p.fade > 0)
+    budget = p.w_jump > 0 or (p.fade_needed and fade > 0)
     if budget:
         from chaosynth.metrics.jumps import frame_jumps
 
@@ -419,7 +420,7 @@ def synthesize_coherent(
                     ys_, xs_ = slice(b0, b1, sub_step), slice(c0, c1, sub_step)
                     cp = src[nxt, ys_, xs_].astype(np.float32)
                     if fade_left[j] > 0:
-                        a = fade_left[j] / (p.fade + 1.0)
+                        a = fade_left[j] / (fade + 1.0)
                         cp = (1 - a) * cp + a * src[int(fade_from[j]) + 1, ys_, xs_]
                     base_d[j] = float(np.abs(cp - prev_out[ys_, xs_]).mean())
             change = float(areas @ base_d) / (H * W)
@@ -476,14 +477,14 @@ def synthesize_coherent(
                 cp = src[cand, ys_, xs_].astype(np.float32)
                 sw_c = cand != prev + 1
                 if fade_left[i] > 0:
-                    a = fade_left[i] / (p.fade + 1.0)
+                    a = fade_left[i] / (fade + 1.0)
                     cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
-                can_fade = p.fade > 0 and prev + p.fade <= T - 1 and bool(sw_c.any())
+                can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
                 d_c = np.abs(cp - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
                 est = change + areas[i] / (H * W) * (d_c - base_d[i])
                 fade_c = np.zeros(cand.size, bool)
                 if can_fade:
-                    a = p.fade / (p.fade + 1.0)
+                    a = fade / (fade + 1.0)
                     cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
                     d_f = np.abs(cf - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
                     est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
@@ -507,15 +508,15 @@ def synthesize_coherent(
                 switches += 1
                 # cross-fade from the old track while it still runs; an old track at the
                 # clip's end has no next frame, so that switch (e.g. at the junction) is a cut
-                if do_fade and p.fade > 0 and prev + p.fade <= T - 1:
-                    fade_from[i], fade_left[i] = prev + 1, p.fade
+                if do_fade and fade > 0 and prev + fade <= T - 1:
+                    fade_from[i], fade_left[i] = prev + 1, fade
                 else:
                     fade_left[i] = 0
             else:
                 fade_from[i] += 1
             piece = src[c, y0:y1, x0:x1].astype(np.float32)
             if fade_left[i] > 0:  # the old track, still running (held at the clip's last frame)
-                a = fade_left[i] / (p.fade + 1.0)
+                a = fade_left[i] / (fade + 1.0)
                 piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
                 fade_left[i] -= 1
             alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts,

@@ -69,7 +69,7 @@ def smooth_cut(err: np.ndarray, *, sigma: float = 2.0) -> np.ndarray:
 
     e = np.ascontiguousarray(err, dtype=np.float32)
     if e.shape[0] > 1 and sigma > 0:
-        e = cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=sigma, borderType=cv2.BORDER_REPLICATE)
+        e = np.asarray(cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=sigma, borderType=cv2.BORDER_REPLICATE), np.float32)
     return np.argmin(e, axis=1).astype(np.int64)
 
 
@@ -105,8 +105,8 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
     err = ((new - old) ** 2).sum(axis=-1)
     # the bands: leading rows with placed pixels in the right half (what the upper patches
     # left), leading columns with placed pixels in the lower half (what the left patch left)
-    top = _leading(placed[:, w // 2 :].any(axis=1))
-    left = _leading(placed[h // 2 :, :].any(axis=0))
+    top = _leading(np.asarray(placed[:, w // 2 :].any(axis=1)))
+    left = _leading(np.asarray(placed[h // 2 :, :].any(axis=0)))
     cutter = min_cut if exact else smooth_cut
     if left > 0:
         alpha *= _band(err[:, :left], cutter, w, feather_err * new.shape[-1] if feather_err > 0 else 0.0)
@@ -119,7 +119,7 @@ def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: fl
     if soften > 0:
         import cv2
 
-        alpha = cv2.GaussianBlur(alpha, (0, 0), soften, borderType=cv2.BORDER_REPLICATE)
+        alpha = np.asarray(cv2.GaussianBlur(alpha, (0, 0), soften, borderType=cv2.BORDER_REPLICATE), np.float32)
     alpha[~placed] = 1.0
     return alpha
 
