@@ -47,6 +47,7 @@ bench-peers: install $(PEERS)/.installed
 
 lint: install
 	$(BIN)/ruff check chaosynth tests benchmarks
+	$(BIN)/ruff format --check chaosynth tests benchmarks
 	$(BIN)/mypy
 
 clean:

@@ -124,9 +124,25 @@ def synthesize(frames: np.ndarray, fps: float, glob: list[str], args: list[str],
     src = work / "input.mkv"
     out = work / "output.mkv"
     write_video(src, frames, fps)
-    cmd = [sys.executable, "-m", "chaosynth.cli.main", *glob, "texture", str(src), "--frames",
-           str(LENGTH * len(frames)), "-o", str(out), "--continuation-only", "--force", "--json", "-q",
-           "--jobs", str(jobs), *args]
+    cmd = [
+        sys.executable,
+        "-m",
+        "chaosynth.cli.main",
+        *glob,
+        "texture",
+        str(src),
+        "--frames",
+        str(LENGTH * len(frames)),
+        "-o",
+        str(out),
+        "--continuation-only",
+        "--force",
+        "--json",
+        "-q",
+        "--jobs",
+        str(jobs),
+        *args,
+    ]
     env = {**os.environ, "PYTHONPATH": str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     t0 = time.perf_counter()
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
@@ -152,47 +168,63 @@ def checks(r: dict) -> str:
         return "✓" if cond else "✗"
 
     g = [r["grain"], *r["grain_first"]]
-    return "".join([
-        ok(all(x is not None and 0.9 <= x <= 1.1 for x in g)),
-        ok(r["seam_score"] is not None and r["seam_score"] <= 1.2),
-        ok(r["structure_ratio"] is not None and r["structure_ratio"] >= 0.9),
-        ok(r["off_palette"] <= 0.005),
-        ok(r["std_ratio_min"] is not None and 0.7 <= r["std_ratio_min"] and r["std_ratio_max"] <= 1.3),
-        ok(r["mean_drift_max"] is not None and r["mean_drift_max"] <= 0.25),
-        ok(r["saturation_excess"] < 0.01),
-        ok(r["jump_count"] == 0),
-        ok(r["near_copy_fraction"] <= 0.5),
-    ])
+    return "".join(
+        [
+            ok(all(x is not None and 0.9 <= x <= 1.1 for x in g)),
+            ok(r["seam_score"] is not None and r["seam_score"] <= 1.2),
+            ok(r["structure_ratio"] is not None and r["structure_ratio"] >= 0.9),
+            ok(r["off_palette"] <= 0.005),
+            ok(r["std_ratio_min"] is not None and 0.7 <= r["std_ratio_min"] and r["std_ratio_max"] <= 1.3),
+            ok(r["mean_drift_max"] is not None and r["mean_drift_max"] <= 0.25),
+            ok(r["saturation_excess"] < 0.01),
+            ok(r["jump_count"] == 0),
+            ok(r["near_copy_fraction"] <= 0.5),
+        ]
+    )
 
 
 def _f(x, spec=".2f"):
     return "-" if x is None else format(x, spec)
 
 
-HEADER = ("| clip | method | frames | s | grain | first 5 | seam [src halves] | struct | colour % | std | drift "
-          "| sat | jumps (>max) | copy % | checks |")
+HEADER = (
+    "| clip | method | frames | s | grain | first 5 | seam [src halves] | struct | colour % | std | drift "
+    "| sat | jumps (>max) | copy % | checks |"
+)
 
 
 def row(label: str, method: str, shape, r: dict, seconds: float, floor: float) -> str:
     t, h, w, c = shape
     first = " ".join(_f(x) for x in r["grain_first"])
-    return (f"| {label} {w}x{h}{'' if c == 3 else ' grey'} | {method} | {t}->{LENGTH * t} | {seconds:.1f} "
-            f"| {_f(r['grain'])} | {first} | {_f(r['seam_score'])} [{_f(floor)}] | {_f(r['structure_ratio'])} "
-            f"| {100 * r['off_palette']:.2f} | {_f(r['std_ratio_min'])}-{_f(r['std_ratio_max'])} "
-            f"| {_f(r['mean_drift_max'])} | {r['saturation_excess']:+.4f} "
-            f"| {r['jump_count']} ({r['jump_count_above_max']}) | {100 * r['near_copy_fraction']:.0f} | {checks(r)} |")
+    return (
+        f"| {label} {w}x{h}{'' if c == 3 else ' grey'} | {method} | {t}->{LENGTH * t} | {seconds:.1f} "
+        f"| {_f(r['grain'])} | {first} | {_f(r['seam_score'])} [{_f(floor)}] | {_f(r['structure_ratio'])} "
+        f"| {100 * r['off_palette']:.2f} | {_f(r['std_ratio_min'])}-{_f(r['std_ratio_max'])} "
+        f"| {_f(r['mean_drift_max'])} | {r['saturation_excess']:+.4f} "
+        f"| {r['jump_count']} ({r['jump_count_above_max']}) | {100 * r['near_copy_fraction']:.0f} | {checks(r)} |"
+    )
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="only the five 64x64 clips")
     ap.add_argument("--only", action="append", help="only clips whose label contains this (repeatable)")
-    ap.add_argument("--methods", "--method", nargs="+", action="extend", default=None,
-                    help="kernel, paper, any --method name (video-texture, lds, ...), or LABEL='texture options' "
-                         f"(default: {' '.join(DEFAULT_METHODS)})")
+    ap.add_argument(
+        "--methods",
+        "--method",
+        nargs="+",
+        action="extend",
+        default=None,
+        help="kernel, paper, any --method name (video-texture, lds, ...), or LABEL='texture options' "
+        f"(default: {' '.join(DEFAULT_METHODS)})",
+    )
     ap.add_argument("--jobs", type=int, default=2, help="--jobs of each texture run (default 2)")
-    ap.add_argument("--out", type=Path, default=ROOT / "bench-output" / "appearance",
-                    help="folder for appearance.md, results.json and the contact sheets")
+    ap.add_argument(
+        "--out",
+        type=Path,
+        default=ROOT / "bench-output" / "appearance",
+        help="folder for appearance.md, results.json and the contact sheets",
+    )
     args = ap.parse_args(argv)
     if not DATA.is_dir():
         print(f"{DATA} is absent: this benchmark needs the shared data", file=sys.stderr)
@@ -218,7 +250,8 @@ def main(argv=None) -> int:
         "in CIELAB chroma bins the source never uses; std = windowed temporal std ratio range; drift = max "
         "windowed mean drift in source sigmas (windows of T/4 frames); sat = saturation excess; jumps = frame jumps above the source's "
         "99th percentile (above its maximum); copy = near-copies of a source frame. Checks in order: "
-        + "; ".join(f"{k} {v}" for k, v in BANDS.items()) + ".",
+        + "; ".join(f"{k} {v}" for k, v in BANDS.items())
+        + ".",
         "",
         HEADER,
         "|" + "---|" * (HEADER.count("|") - 1),
@@ -250,9 +283,19 @@ def main(argv=None) -> int:
                 print(line, flush=True)
                 lines.append(line)
                 sheet[mlabel] = new
-                results.append({"clip": label, "method": mlabel, "cli_args": glob + margs, "shape": list(frames.shape),
-                                "seconds": seconds, "seam_floor": floor, "checks": checks(r), "figures": r,
-                                "cli": {k: cli.get(k) for k in ("timing", "patches", "lag", "dim")}})
+                results.append(
+                    {
+                        "clip": label,
+                        "method": mlabel,
+                        "cli_args": glob + margs,
+                        "shape": list(frames.shape),
+                        "seconds": seconds,
+                        "seam_floor": floor,
+                        "checks": checks(r),
+                        "figures": r,
+                        "cli": {k: cli.get(k) for k in ("timing", "patches", "lag", "dim")},
+                    }
+                )
             if sheet:
                 name = label.replace(" ", "_") + ".png"
                 write_contact_sheet(args.out / name, frames, sheet)

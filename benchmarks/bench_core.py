@@ -94,11 +94,16 @@ def laser() -> None:
 
     x = read_series(ROOT / "samples" / "laser.dat").values
     ntr = 4000
-    print("\n| model (train 4,000 samples, 100 origins in 4,000..9,000) | lag, dim | NRMSE 1 step | NRMSE 10 steps |\n|---|---|---|---|")
+    print(
+        "\n| model (train 4,000 samples, 100 origins in 4,000..9,000) | lag, dim | NRMSE 1 step | NRMSE 10 steps |\n|---|---|---|---|"
+    )
     sd = x[ntr:].std()
     pers = {1: [], 10: []}
-    for label, kw in [("kernel (default)", {}), ("kernel + local linear", dict(local_linear=True)),
-                      ("kernel + auto", dict(auto=True))]:
+    for label, kw in [
+        ("kernel (default)", {}),
+        ("kernel + local linear", dict(local_linear=True)),
+        ("kernel + auto", dict(auto=True)),
+    ]:
         p = make_predictor("kernel", **kw).fit(x[:ntr])
         err = {1: [], 10: []}
         for o in range(ntr, 9000, 50):
@@ -117,8 +122,10 @@ def lag_rule() -> None:
     """Strict first minimum of MI against the flat-bottom rule, and the forecast error of each."""
     from series_data import benchmarks, score
 
-    print("\n| series (train; origins) | strict first minimum: lag, dim | NRMSE @1/@10/@50 "
-          "| flat-bottom rule: lag, dim | NRMSE @1/@10/@50 | persistence @1/@10/@50 |\n|---|---|---|---|---|---|")
+    print(
+        "\n| series (train; origins) | strict first minimum: lag, dim | NRMSE @1/@10/@50 "
+        "| flat-bottom rule: lag, dim | NRMSE @1/@10/@50 | persistence @1/@10/@50 |\n|---|---|---|---|---|---|"
+    )
     for name, (x, ntr, orig) in benchmarks().items():
         tr = x[:ntr, None]
         cells = [f"{name} ({ntr}; {len(orig)})"]
@@ -137,8 +144,10 @@ def pixel_lags() -> None:
     from chaosynth.io.video import read_video
 
     d = ROOT.parent / "shared" / "data" / "dynamic-textures" / "gpeyre-siims2014"
-    print("\n| clip (64x64 grey pixels) | strict: median lag (mean), median dim | flat-bottom rule: median lag "
-          "(mean), median dim | pixels whose lag / dim changed |\n|---|---|---|---|")
+    print(
+        "\n| clip (64x64 grey pixels) | strict: median lag (mean), median dim | flat-bottom rule: median lag "
+        "(mean), median dim | pixels whose lag / dim changed |\n|---|---|---|---|"
+    )
     for f in sorted(d.glob("*.avi")):
         fr = read_video(f, gray=True).frames[..., 0]
         x = fr.reshape(fr.shape[0], -1).astype(float)
@@ -175,17 +184,69 @@ def startup() -> None:
         rows = [
             ("python -c 'import numpy'", wall(["-c", "import numpy"])),
             ("python -c 'import chaosynth.embedding'", wall(["-c", "import chaosynth.embedding"])),
-            ("chaosynth series lorenz1000.csv --steps 100 -o out.csv --select mi-fnn (start-up included)",
-             wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o", str(Path(tmp) / "o.csv"),
-                   "--force", "-q", "--select", "mi-fnn"])),
+            (
+                "chaosynth series lorenz1000.csv --steps 100 -o out.csv --select mi-fnn (start-up included)",
+                wall(
+                    [
+                        "-m",
+                        "chaosynth.cli.main",
+                        "series",
+                        str(csv),
+                        "--steps",
+                        "100",
+                        "-o",
+                        str(Path(tmp) / "o.csv"),
+                        "--force",
+                        "-q",
+                        "--select",
+                        "mi-fnn",
+                    ]
+                ),
+            ),
         ]
         env_all = {k: v for k, v in env.items() if k != "OPENBLAS_NUM_THREADS"}
-        rows.append(("same, OPENBLAS_NUM_THREADS unset (OpenBLAS starts its thread pool at import)",
-                     wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o",
-                           str(Path(tmp) / "o.csv"), "--force", "-q", "--select", "mi-fnn"], env=env_all)))
-        rows.append(("same with the default --select skill (and N_n, h)",
-                     wall(["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o",
-                           str(Path(tmp) / "o.csv"), "--force", "-q"], repeat=3)))
+        rows.append(
+            (
+                "same, OPENBLAS_NUM_THREADS unset (OpenBLAS starts its thread pool at import)",
+                wall(
+                    [
+                        "-m",
+                        "chaosynth.cli.main",
+                        "series",
+                        str(csv),
+                        "--steps",
+                        "100",
+                        "-o",
+                        str(Path(tmp) / "o.csv"),
+                        "--force",
+                        "-q",
+                        "--select",
+                        "mi-fnn",
+                    ],
+                    env=env_all,
+                ),
+            )
+        )
+        rows.append(
+            (
+                "same with the default --select skill (and N_n, h)",
+                wall(
+                    [
+                        "-m",
+                        "chaosynth.cli.main",
+                        "series",
+                        str(csv),
+                        "--steps",
+                        "100",
+                        "-o",
+                        str(Path(tmp) / "o.csv"),
+                        "--force",
+                        "-q",
+                    ],
+                    repeat=3,
+                ),
+            )
+        )
     print("\n| command | wall s, best of 7 (3 for skill) | median |\n|---|---|---|")
     for name, (b, med) in rows:
         print(f"| `{name}` | {b:.3f} | {med:.3f} |")
@@ -197,8 +258,10 @@ def skill() -> None:
     from series_data import benchmarks, score
 
     opts = dict(local_linear=True)  # the series command's model
-    print("\n| series | selection | lag, dim (N_n, h) | held-out error | NRMSE @1 / @10 / @50 | selection s |"
-          "\n|---|---|---|---|---|---|")
+    print(
+        "\n| series | selection | lag, dim (N_n, h) | held-out error | NRMSE @1 / @10 / @50 | selection s |"
+        "\n|---|---|---|---|---|---|"
+    )
     gm = {False: [], True: []}
     for name, (x, ntr, orig) in benchmarks().items():
         tr = x[:ntr, None]
@@ -212,23 +275,39 @@ def skill() -> None:
             t0 = time.perf_counter()
             sel = select_by_skill(tr, estimate=base, tune_kh=kh, model_options=opts)
             ts = time.perf_counter() - t0 + t_base
-            p = make_predictor("kernel", estimate=sel.estimate, **{**opts, "neighbours": sel.neighbours,
-                                                                   "bandwidth": sel.bandwidth}).fit(tr)
+            p = make_predictor(
+                "kernel", estimate=sel.estimate, **{**opts, "neighbours": sel.neighbours, "bandwidth": sel.bandwidth}
+            ).fit(tr)
             r = score(lambda h, s: p.forecast_from(h[:, None], s)[:, 0], x, ntr, orig)
             gm[kh] += [np.log(r[h] / r0[h]) for h in r]
             rows.append(("skill, N_n and h too" if kh else "skill", sel, r, ts))
-        print(f"| {name} | MI + FNN | {base.lags[0]}, {base.dims[0]} (8, 0.5) | {rows[0][1].base_score:.4f} | "
-              + " / ".join(f"{v:.4f}" for v in r0.values()) + f" | {t_base:.2f} |")
+        print(
+            f"| {name} | MI + FNN | {base.lags[0]}, {base.dims[0]} (8, 0.5) | {rows[0][1].base_score:.4f} | "
+            + " / ".join(f"{v:.4f}" for v in r0.values())
+            + f" | {t_base:.2f} |"
+        )
         for label, sel, r, ts in rows:
-            print(f"| | {label} | {sel.estimate.lags[0]}, {sel.estimate.dims[0]} ({sel.neighbours}, {sel.bandwidth:g}) | "
-                  f"{sel.score:.4f} | " + " / ".join(f"{v:.4f}" for v in r.values()) + f" | {ts:.2f} |")
+            print(
+                f"| | {label} | {sel.estimate.lags[0]}, {sel.estimate.dims[0]} ({sel.neighbours}, {sel.bandwidth:g}) | "
+                f"{sel.score:.4f} | " + " / ".join(f"{v:.4f}" for v in r.values()) + f" | {ts:.2f} |"
+            )
     for kh, v in gm.items():
         won = sum(1 for u in v if u < 0)
-        print(f"\n{'skill + N_n, h' if kh else 'skill'} against MI + FNN: geometric mean of the NRMSE ratios "
-              f"{np.exp(np.mean(v)):.2f}, lower in {won} of {len(v)} (series, horizon) cells")
+        print(
+            f"\n{'skill + N_n, h' if kh else 'skill'} against MI + FNN: geometric mean of the NRMSE ratios "
+            f"{np.exp(np.mean(v)):.2f}, lower in {won} of {len(v)} (series, horizon) cells"
+        )
 
 
-SECTIONS = {"skill": skill, "startup": startup, "speed": speed, "fig5": fig5, "laser": laser, "lag": lag_rule, "pixels": pixel_lags}
+SECTIONS = {
+    "skill": skill,
+    "startup": startup,
+    "speed": speed,
+    "fig5": fig5,
+    "laser": laser,
+    "lag": lag_rule,
+    "pixels": pixel_lags,
+}
 
 if __name__ == "__main__":
     import argparse

@@ -75,8 +75,13 @@ def held_out_tables(data):
                 m = h["methods"][meth]
                 a, p = m["angle_deg"], m["position_cm"]
                 bold = "**" if meth == "multivariate" else ""
-                print(f"| {name} | {h['train_frames']} / {h['test_frames']} | {bold}{meth}{bold} | "
-                      + " | ".join(fmt(v) for v in a) + " | " + " | ".join(fmt(v) for v in p) + " |")
+                print(
+                    f"| {name} | {h['train_frames']} / {h['test_frames']} | {bold}{meth}{bold} | "
+                    + " | ".join(fmt(v) for v in a)
+                    + " | "
+                    + " | ".join(fmt(v) for v in p)
+                    + " |"
+                )
             mv, uv, zv = (h["methods"][k] for k in ("multivariate", "univariate", "zero-velocity"))
             for key in ("angle_deg", "position_cm"):
                 for i in (1, 2):
@@ -84,8 +89,10 @@ def held_out_tables(data):
                         wins["multivariate"] += mv[key][i] < zv[key][i]
                         wins["univariate"] += mv[key][i] < uv[key][i]
         print()
-        print(f"Multivariate below zero-velocity in {wins['multivariate']} and below univariate in "
-              f"{wins['univariate']} of the (trial, 0.5 s / 1 s, angle / position) cells shown.\n")
+        print(
+            f"Multivariate below zero-velocity in {wins['multivariate']} and below univariate in "
+            f"{wins['univariate']} of the (trial, 0.5 s / 1 s, angle / position) cells shown.\n"
+        )
 
 
 CHECKS = ("limits", "bone_lengths", "gait_period", "std", "forward_speed", "jump", "skating", "channel_jump")
@@ -125,10 +132,14 @@ def targets_table(data):
     print("Each walk synthesised to 3x and to 10x its length (two separate runs of `synthesize_motion`")
     print("with the defaults, `--limits observed`); figures on the synthesised frames.  Targets: foot")
     print(f"skating <= {LIMITS['skating_ratio']}x the recording's; largest per-frame joint displacement <= the")
-    print(f"recording's; per-channel std ratio in 0.8-1.2 on >= {100 * (1 - LIMITS['std_ratio_fail_fraction']):.0f}% of")
+    print(
+        f"recording's; per-channel std ratio in 0.8-1.2 on >= {100 * (1 - LIMITS['std_ratio_fail_fraction']):.0f}% of"
+    )
     print(f"(channel, window) cells and none below {LIMITS['std_ratio_floor']}; per-channel frame-to-frame change <=")
-    print(f"{LIMITS['channel_jump_ratio']}x the recording's largest; stride period within "
-          f"{100 * LIMITS['gait_period_rel']:.0f}% and forward speed within {100 * LIMITS['forward_speed_rel']:.0f}%")
+    print(
+        f"{LIMITS['channel_jump_ratio']}x the recording's largest; stride period within "
+        f"{100 * LIMITS['gait_period_rel']:.0f}% and forward speed within {100 * LIMITS['forward_speed_rel']:.0f}%"
+    )
     print("in every window.\n")
     print("| trial | length | skating / src | jump / src | std cells out of 0.8-1.2 | std min | channel jump | "
           "stride err (worst) | speed err (worst) | all met? |")  # fmt: skip
@@ -188,11 +199,17 @@ def targets_table(data):
         cells = [(mv[q][i], zv[q][i]) for q in ("angle_deg", "position_cm") for i in range(3)]
         ok = all(a <= b for a, b in cells)
         held.append(ok)
-        print(f"| {name} | " + " | ".join(f"{a:.2f} / {b:.2f}{'' if a <= b else ' ✗'}" for a, b in cells)
-              + f" | {_mark(ok)} |")
+        print(
+            f"| {name} | "
+            + " | ".join(f"{a:.2f} / {b:.2f}{'' if a <= b else ' ✗'}" for a, b in cells)
+            + f" | {_mark(ok)} |"
+        )
     print()
-    print("Summary: " + "; ".join(f"{c} {_mark(all(v))} ({sum(v)}/{len(v)})" for c, v in tally.items())
-          + f"; held-out {_mark(all(held))} ({sum(held)}/{len(held)} walks).\n")
+    print(
+        "Summary: "
+        + "; ".join(f"{c} {_mark(all(v))} ({sum(v)}/{len(v)})" for c, v in tally.items())
+        + f"; held-out {_mark(all(held))} ({sum(held)}/{len(held)} walks).\n"
+    )
 
 
 def long_tables(data):
@@ -223,9 +240,11 @@ def long_tables(data):
                 r, stats, secs = _report(skel, motion, k, mode)
                 print(_long_row(name, k, t, secs, r))
             if mode == "asf":
-                notes.append(f"{name}: levelled {', '.join(stats['levelled'])}; {stats['input_values_clamped']} "
-                             f"input values clamped; largest contact shift {100 * stats['contact_shift_max_m']:.1f} "
-                             f"cm; std left out (pinned by limits): {', '.join(r['std_pinned_channels']) or 'none'}")
+                notes.append(
+                    f"{name}: levelled {', '.join(stats['levelled'])}; {stats['input_values_clamped']} "
+                    f"input values clamped; largest contact shift {100 * stats['contact_shift_max_m']:.1f} "
+                    f"cm; std left out (pinned by limits): {', '.join(r['std_pinned_channels']) or 'none'}"
+                )
     print()
     for line in notes:
         print(f"- {line}")
@@ -244,15 +263,34 @@ SETTINGS = [
     ("defaults, pull 0.9", replace(MOCAP_PARAMS, pull=0.9), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
     ("defaults, local linear", replace(MOCAP_PARAMS, local_linear=True), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
     ("defaults, no branch", replace(MOCAP_PARAMS, branch=False), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND),
-    ("defaults, channel scaling", replace(MOCAP_PARAMS, standardize="channel"), dict(MOCAP_MODEL_OPTIONS),
-     MOCAP_DETREND),
+    (
+        "defaults, channel scaling",
+        replace(MOCAP_PARAMS, standardize="channel"),
+        dict(MOCAP_MODEL_OPTIONS),
+        MOCAP_DETREND,
+    ),
     ("defaults, no seam blending", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND, {"blend": False}),
-    ("defaults, no spread matching", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND,
-     {"spread": False}),
-    ("defaults, no foot planting", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS), MOCAP_DETREND,
-     {"contacts": False}),
-    ("model only (no blending, spread matching, planting)", replace(MOCAP_PARAMS), dict(MOCAP_MODEL_OPTIONS),
-     MOCAP_DETREND, {"blend": False, "spread": False, "contacts": False}),
+    (
+        "defaults, no spread matching",
+        replace(MOCAP_PARAMS),
+        dict(MOCAP_MODEL_OPTIONS),
+        MOCAP_DETREND,
+        {"spread": False},
+    ),
+    (
+        "defaults, no foot planting",
+        replace(MOCAP_PARAMS),
+        dict(MOCAP_MODEL_OPTIONS),
+        MOCAP_DETREND,
+        {"contacts": False},
+    ),
+    (
+        "model only (no blending, spread matching, planting)",
+        replace(MOCAP_PARAMS),
+        dict(MOCAP_MODEL_OPTIONS),
+        MOCAP_DETREND,
+        {"blend": False, "spread": False, "contacts": False},
+    ),
 ]
 
 
@@ -336,8 +374,10 @@ def main(argv=None):
     args = ap.parse_args(argv)
     data = list(trials(args.quick))
     print("## Motion capture\n")
-    print(f"Produced by `.venv/bin/python benchmarks/bench_mocap.py{' --quick' if args.quick else ''}` "
-          f"({', '.join(d[0] for d in data)}, 120 fps).\n")
+    print(
+        f"Produced by `.venv/bin/python benchmarks/bench_mocap.py{' --quick' if args.quick else ''}` "
+        f"({', '.join(d[0] for d in data)}, 120 fps).\n"
+    )
     targets_table(data)
     held_out_tables(data)
     long_tables(data)

@@ -38,16 +38,25 @@ ONE_THREAD = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THRE
 def peer(python: str, *args) -> dict:
     env = {**os.environ, **ONE_THREAD}
     env.pop("PYTHONPATH", None)
-    r = subprocess.run([python, str(ROOT / "benchmarks" / "peers_worker.py"), *map(str, args)], env=env,
-                       capture_output=True, text=True, check=True)
+    r = subprocess.run(
+        [python, str(ROOT / "benchmarks" / "peers_worker.py"), *map(str, args)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+    )
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
 def nolds_status(python: str) -> str:
     env = {**os.environ, **ONE_THREAD}
     env.pop("PYTHONPATH", None)
-    r = subprocess.run([python, "-c", "import nolds; print(nolds.__version__ if hasattr(nolds, '__version__') else 'ok')"],
-                       env=env, capture_output=True, text=True)
+    r = subprocess.run(
+        [python, "-c", "import nolds; print(nolds.__version__ if hasattr(nolds, '__version__') else 'ok')"],
+        env=env,
+        capture_output=True,
+        text=True,
+    )
     if r.returncode == 0:
         return "imports"
     return "does not import here: " + (r.stderr.strip().splitlines() or ["?"])[-1]
@@ -61,8 +70,12 @@ def fnn_alternating(python: str, x: np.ndarray, rounds: int = 9) -> list[float] 
     """
     import importlib.util
 
-    r = subprocess.run([python, "-c", "import teaspoon.parameter_selection.FNN_n as m; print(m.__file__)"],
-                       capture_output=True, text=True, env={**os.environ, **ONE_THREAD})
+    r = subprocess.run(
+        [python, "-c", "import teaspoon.parameter_selection.FNN_n as m; print(m.__file__)"],
+        capture_output=True,
+        text=True,
+        env={**os.environ, **ONE_THREAD},
+    )
     if r.returncode != 0:
         return None
     spec = importlib.util.spec_from_file_location("teaspoon_fnn", r.stdout.strip())
@@ -71,9 +84,13 @@ def fnn_alternating(python: str, x: np.ndarray, rounds: int = 9) -> list[float] 
     mod.FNN_n(x, 17, maxDim=11, threshold=-1)
     best = [np.inf, np.inf, np.inf]
     for _ in range(rounds):
-        for i, fn in enumerate((lambda: false_nearest_neighbours(x, 17, 10),
-                                lambda: false_nearest_neighbours(x, 17, 10, theiler=0),
-                                lambda: mod.FNN_n(x, 17, maxDim=11, threshold=-1))):
+        for i, fn in enumerate(
+            (
+                lambda: false_nearest_neighbours(x, 17, 10),
+                lambda: false_nearest_neighbours(x, 17, 10, theiler=0),
+                lambda: mod.FNN_n(x, 17, maxDim=11, threshold=-1),
+            )
+        ):
             t0 = time.perf_counter()
             fn()
             best[i] = min(best[i], time.perf_counter() - t0)
@@ -106,11 +123,15 @@ def main() -> None:
     lag = int(choose_lag(mi, n_samples=x.size).lags[0])
     p = peer(py, "mi")
     print("| mutual information | chaosynth s | teaspoon s | ratio (chaosynth / teaspoon) |\n|---|---|---|---|")
-    print(f"| lags 1..100 (chaosynth: all series at once, 16 boxes; teaspoon: `MI_basic` per lag, Sturges bins on ranks) "
-          f"| {t_mi:.4f} | {p['mi_lags_1_100_s']:.4f} | {t_mi / p['mi_lags_1_100_s']:.3f} |")
-    print(f"| the lag each picks (chaosynth: flat-bottom first minimum over 100 lags; teaspoon: `MI_for_delay`, "
-          f"stops at the first rise) | {lag} ({t_mi:.4f} s) | {p['mi_for_delay_tau']} ({p['mi_for_delay_s']:.4f} s) "
-          f"| {t_mi / p['mi_for_delay_s']:.3f} |")
+    print(
+        f"| lags 1..100 (chaosynth: all series at once, 16 boxes; teaspoon: `MI_basic` per lag, Sturges bins on ranks) "
+        f"| {t_mi:.4f} | {p['mi_lags_1_100_s']:.4f} | {t_mi / p['mi_lags_1_100_s']:.3f} |"
+    )
+    print(
+        f"| the lag each picks (chaosynth: flat-bottom first minimum over 100 lags; teaspoon: `MI_for_delay`, "
+        f"stops at the first rise) | {lag} ({t_mi:.4f} s) | {p['mi_for_delay_tau']} ({p['mi_for_delay_s']:.4f} s) "
+        f"| {t_mi / p['mi_for_delay_s']:.3f} |"
+    )
 
     # --- FNN
     t_def, f_def = best_of(lambda: false_nearest_neighbours(x, 17, 10), 7)
@@ -120,16 +141,22 @@ def main() -> None:
     tf = p["fnn_d1_10_s"]
     diff = np.nanmax(np.abs(np.asarray(p["fnn_fractions"]) - f15[: len(p["fnn_fractions"])]))
     print("\n| FNN, d 1..10 at lag 17 | chaosynth s | teaspoon `FNN_n` s | ratio |\n|---|---|---|---|")
-    print(f"| default Theiler window (the lag) / teaspoon (none: nearest other point) | {t_def:.3f} | {tf:.3f} | {t_def / tf:.2f} |")
+    print(
+        f"| default Theiler window (the lag) / teaspoon (none: nearest other point) | {t_def:.3f} | {tf:.3f} | {t_def / tf:.2f} |"
+    )
     print(f"| `theiler=0` | {t_0:.3f} | {tf:.3f} | {t_0 / tf:.2f} |")
     print(f"| teaspoon's own stop (10% threshold: d 1..2) | - | {p['fnn_own_stop_s']:.3f} | - |")
     ab = fnn_alternating(py, x)
     if ab is not None:
-        print(f"| alternating in one process, 9 rounds (teaspoon's `FNN_n.py` read from the peers' environment): "
-              f"default Theiler window | {ab[0]:.3f} | {ab[2]:.3f} | {ab[0] / ab[2]:.2f} |")
+        print(
+            f"| alternating in one process, 9 rounds (teaspoon's `FNN_n.py` read from the peers' environment): "
+            f"default Theiler window | {ab[0]:.3f} | {ab[2]:.3f} | {ab[0] / ab[2]:.2f} |"
+        )
         print(f"| same, `theiler=0` | {ab[1]:.3f} | {ab[2]:.3f} | {ab[1] / ab[2]:.2f} |")
-    print(f"\nFNN fractions at Rtol 15, theiler 0, against teaspoon's: largest difference {diff:.4f} "
-          f"(d 1..3: chaosynth {np.round(f15[:3], 4).tolist()}, teaspoon {np.round(p['fnn_fractions'][:3], 4).tolist()}).")
+    print(
+        f"\nFNN fractions at Rtol 15, theiler 0, against teaspoon's: largest difference {diff:.4f} "
+        f"(d 1..3: chaosynth {np.round(f15[:3], 4).tolist()}, teaspoon {np.round(p['fnn_fractions'][:3], 4).tolist()})."
+    )
 
     # --- 4,096 pixel series
     px = fire5_pixels()
@@ -140,21 +167,31 @@ def main() -> None:
             np.save(f, np.ascontiguousarray(px.T))
             p = peer(py, "pixels", f)
         tl, td = np.asarray(p["lags"]), np.asarray(p["dims"])
-        print("\n| lag + dimension of the 4,096 fire5 pixels (64x64, 100 frames) | chaosynth s | teaspoon s | ratio |"
-              "\n|---|---|---|---|")
-        print(f"| chaosynth batched `estimate_embedding` / teaspoon `MI_for_delay` + `FNN_n` looped | {t_px:.3f} | "
-              f"{p['pixels_s']:.3f} | {t_px / p['pixels_s']:.3f} |")
-        print(f"\nMedian lag {np.median(est.lags):.0f} / {np.median(tl):.0f}, median dimension {np.median(est.dims):.0f} / "
-              f"{np.median(td):.0f} (chaosynth / teaspoon); per pixel they agree on {np.mean(est.lags == tl):.0%} of "
-              f"the lags and {np.mean(est.dims == td):.0%} of the dimensions.")
+        print(
+            "\n| lag + dimension of the 4,096 fire5 pixels (64x64, 100 frames) | chaosynth s | teaspoon s | ratio |"
+            "\n|---|---|---|---|"
+        )
+        print(
+            f"| chaosynth batched `estimate_embedding` / teaspoon `MI_for_delay` + `FNN_n` looped | {t_px:.3f} | "
+            f"{p['pixels_s']:.3f} | {t_px / p['pixels_s']:.3f} |"
+        )
+        print(
+            f"\nMedian lag {np.median(est.lags):.0f} / {np.median(tl):.0f}, median dimension {np.median(est.dims):.0f} / "
+            f"{np.median(td):.0f} (chaosynth / teaspoon); per pixel they agree on {np.mean(est.lags == tl):.0%} of "
+            f"the lags and {np.mean(est.dims == td):.0%} of the dimensions."
+        )
 
     # --- forecasts
     xs, ntr, orig = benchmarks(["lorenz"])["lorenz"]
     tr = xs[:ntr, None]
     rows = []
-    for label, kw in [("chaosynth kernel, MI+FNN choice (`--select mi-fnn`)", dict(local_linear=True)),
-                      ("chaosynth kernel, skill choice with N_n, h (`series` default)",
-                       dict(local_linear=True, select="skill", select_options={"tune_kh": True}))]:
+    for label, kw in [
+        ("chaosynth kernel, MI+FNN choice (`--select mi-fnn`)", dict(local_linear=True)),
+        (
+            "chaosynth kernel, skill choice with N_n, h (`series` default)",
+            dict(local_linear=True, select="skill", select_options={"tune_kh": True}),
+        ),
+    ]:
         t0 = time.perf_counter()
         m = make_predictor("kernel", **kw).fit(tr)
         t_fit = time.perf_counter() - t0
@@ -166,11 +203,15 @@ def main() -> None:
     r = score(lambda h, s: np.repeat(h[-1], s), xs, ntr, orig)
     rows.append(("persistence", "-", r, 0.0))
     p = peer(py, "forecast", 17)
-    edm = [(f"pyEDM Simplex (E {p['E']} by `EmbedDimension`, tau {p['tau']})", p["simplex"]),
-           (f"pyEDM S-map (theta {p['theta']:g} by `PredictNonlinear`, E {p['E']})", p["smap"])]
+    edm = [
+        (f"pyEDM Simplex (E {p['E']} by `EmbedDimension`, tau {p['tau']})", p["simplex"]),
+        (f"pyEDM S-map (theta {p['theta']:g} by `PredictNonlinear`, E {p['E']})", p["smap"]),
+    ]
     smap = p["smap"]["nrmse"]
-    print(f"\n| forecast, train 0..{ntr - 1}, {len(orig)} origins in {orig[0]}..{orig[-1]}, iterated | setting | NRMSE @1 / @10 / @50 "
-          "| ratio to S-map @1 / @10 / @50 | seconds (fit + forecasts) |\n|---|---|---|---|---|")
+    print(
+        f"\n| forecast, train 0..{ntr - 1}, {len(orig)} origins in {orig[0]}..{orig[-1]}, iterated | setting | NRMSE @1 / @10 / @50 "
+        "| ratio to S-map @1 / @10 / @50 | seconds (fit + forecasts) |\n|---|---|---|---|---|"
+    )
     for label, detail, r, t in rows:
         ratio = " / ".join(f"{r[h] / smap[str(h)]:.2f}" for h in r)
         print(f"| {label} | {detail} | " + " / ".join(f"{v:.4f}" for v in r.values()) + f" | {ratio} | {t:.1f} |")
@@ -178,8 +219,11 @@ def main() -> None:
         n = res["nrmse"]
         ratio = " / ".join(f"{n[h] / smap[h]:.2f}" for h in n)
         extra = p["embed_dimension_s"] + (p["predict_nonlinear_s"] if "S-map" in label else 0.0)
-        print(f"| {label} | library = training rows | " + " / ".join(f"{v:.4f}" for v in n.values())
-              + f" | {ratio} | {res['seconds'] + extra:.1f} |")
+        print(
+            f"| {label} | library = training rows | "
+            + " / ".join(f"{v:.4f}" for v in n.values())
+            + f" | {ratio} | {res['seconds'] + extra:.1f} |"
+        )
     print(f"\nnolds: {nolds_status(py)}; it has no mutual information or FNN to compare.")
 
 

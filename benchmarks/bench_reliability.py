@@ -24,10 +24,15 @@ def main(rows: list[int]) -> None:
             x = np.stack([np.sin(t * 0.05) + 0.1 * np.sin(t * 0.37), np.cos(t * 0.05)], 1)
             csv = Path(d) / f"s{n}.csv"
             np.savetxt(csv, x, delimiter=",", header="a,b", comments="", fmt="%.8f")
-            for args in (["series", str(csv), "-n", "10", "-o", str(Path(d) / "o.csv"), "--force", "-q"],
-                         ["analyze", str(csv), "-q"]):
-                r = subprocess.run([sys.executable, str(HERE / "peak_rss.py"), sys.executable, "-m",
-                                    "chaosynth.cli.main", *args], capture_output=True, text=True)
+            for args in (
+                ["series", str(csv), "-n", "10", "-o", str(Path(d) / "o.csv"), "--force", "-q"],
+                ["analyze", str(csv), "-q"],
+            ):
+                r = subprocess.run(
+                    [sys.executable, str(HERE / "peak_rss.py"), sys.executable, "-m", "chaosynth.cli.main", *args],
+                    capture_output=True,
+                    text=True,
+                )
                 line = r.stderr.strip().splitlines()[-1]
                 vals = dict(kv.split("=") for kv in line.split())
                 print(f"| {args[0]} | {n} | {vals['peak_rss_mb']} | {vals['wall_s']} |", flush=True)

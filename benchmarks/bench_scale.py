@@ -142,10 +142,24 @@ class TreeMemory:
         self._thread.join()
 
 
-def run_texture(inp: Path, out: Path, frames: int, *, jobs: int | None = None, scheduler: str | None = None,
-                pin: bool = False) -> dict:
-    cmd = [sys.executable, "-m", "chaosynth.cli.main", "texture", str(inp), "--frames", str(frames), "--gray",
-           "-o", str(out), "--force", "--json", "-q"]
+def run_texture(
+    inp: Path, out: Path, frames: int, *, jobs: int | None = None, scheduler: str | None = None, pin: bool = False
+) -> dict:
+    cmd = [
+        sys.executable,
+        "-m",
+        "chaosynth.cli.main",
+        "texture",
+        str(inp),
+        "--frames",
+        str(frames),
+        "--gray",
+        "-o",
+        str(out),
+        "--force",
+        "--json",
+        "-q",
+    ]
     if jobs is not None:
         cmd += ["--jobs", str(jobs)]
     if scheduler:
@@ -165,8 +179,14 @@ def run_texture(inp: Path, out: Path, frames: int, *, jobs: int | None = None, s
     if proc.returncode != 0:
         raise RuntimeError(f"{' '.join(cmd)} failed ({proc.returncode}): {stderr.strip()[-500:]}")
     stats = json.loads(stdout)
-    return {"wall": wall, "cpu": cpu, "peak_mb": mem.peak / 2**20, "peak_single_mb": mem.peak_single / 2**20,
-            "stats": stats, "load": float(np.mean(mem.loads)) if mem.loads else os.getloadavg()[0]}
+    return {
+        "wall": wall,
+        "cpu": cpu,
+        "peak_mb": mem.peak / 2**20,
+        "peak_single_mb": mem.peak_single / 2**20,
+        "stats": stats,
+        "load": float(np.mean(mem.loads)) if mem.loads else os.getloadavg()[0],
+    }
 
 
 def frames_digest(path: Path) -> str:
@@ -197,23 +217,36 @@ def slope(xs, ys) -> float:
 def sweep_row(kind: str, width: int, height: int, frames: int, res: dict) -> dict:
     st = res["stats"]
     return {
-        "kind": kind, "size": f"{width}x{height}", "pixels": width * height, "frames": frames,
-        "output": st["output_frames"], "patches": st["patches"], "wall": res["wall"],
-        "wall_synth": st["timing"]["synthesize"], "per_patch": st["patch_seconds_total"] / st["patches"],
-        "cpu": res["cpu"], "estimate": st.get("estimate_seconds", 0.0),
-        "peak_mb": res["peak_mb"], "peak_single_mb": res["peak_single_mb"], "load": res["load"],
+        "kind": kind,
+        "size": f"{width}x{height}",
+        "pixels": width * height,
+        "frames": frames,
+        "output": st["output_frames"],
+        "patches": st["patches"],
+        "wall": res["wall"],
+        "wall_synth": st["timing"]["synthesize"],
+        "per_patch": st["patch_seconds_total"] / st["patches"],
+        "cpu": res["cpu"],
+        "estimate": st.get("estimate_seconds", 0.0),
+        "peak_mb": res["peak_mb"],
+        "peak_single_mb": res["peak_single_mb"],
+        "load": res["load"],
     }
 
 
-TABLE_HEAD = ("| clip | pixels | input → output frames | patches | wall s | synth s | of which estimate s | "
-              "CPU s (all processes) | CPU s/patch | peak MB (tree) | largest process MB | load |\n"
-              "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+TABLE_HEAD = (
+    "| clip | pixels | input → output frames | patches | wall s | synth s | of which estimate s | "
+    "CPU s (all processes) | CPU s/patch | peak MB (tree) | largest process MB | load |\n"
+    "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|"
+)
 
 
 def table_row(r: dict) -> str:
-    return (f"| {r['size']}x{r['frames']} | {r['pixels']:,} | {r['frames']} → {r['output']} | {r['patches']:,} | "
-            f"{r['wall']:.1f} | {r['wall_synth']:.1f} | {r['estimate']:.1f} | {r['cpu']:.1f} | {r['cpu'] / r['patches']:.3f} | "
-            f"{r['peak_mb']:.0f} | {r['peak_single_mb']:.0f} | {r['load']:.1f} |")
+    return (
+        f"| {r['size']}x{r['frames']} | {r['pixels']:,} | {r['frames']} → {r['output']} | {r['patches']:,} | "
+        f"{r['wall']:.1f} | {r['wall_synth']:.1f} | {r['estimate']:.1f} | {r['cpu']:.1f} | {r['cpu'] / r['patches']:.3f} | "
+        f"{r['peak_mb']:.0f} | {r['peak_single_mb']:.0f} | {r['load']:.1f} |"
+    )
 
 
 # --------------------------------------------------------------------------- stitch memory
@@ -246,8 +279,12 @@ def stitch_memory(n_new: int, width: int, height: int) -> dict:
     code = STITCH_CODE.format(root=str(ROOT))
     res = {}
     for mode in ("whole", "band"):
-        out = subprocess.run([sys.executable, "-c", code, mode, str(n_new), str(height), str(width)],
-                             capture_output=True, text=True, check=True).stdout.split()
+        out = subprocess.run(
+            [sys.executable, "-c", code, mode, str(n_new), str(height), str(width)],
+            capture_output=True,
+            text=True,
+            check=True,
+        ).stdout.split()
         peak, base, secs = map(float, out)
         res[mode] = (peak, peak - base, secs)
     return res
@@ -287,8 +324,11 @@ def _profiled(fn, items, repeat_plain: bool = True):
 
 
 def _cum(st: pstats.Stats, name: str, file_part: str | None = None) -> float:
-    return sum(ct for (file, _l, fn), (_cc, _nc, _tt, ct, _c) in st.stats.items()
-               if fn == name and (file_part is None or file_part in file))
+    return sum(
+        ct
+        for (file, _l, fn), (_cc, _nc, _tt, ct, _c) in st.stats.items()
+        if fn == name and (file_part is None or file_part in file)
+    )
 
 
 def _top(st: pstats.Stats, per: float, unit: str, n: int = 10) -> list[str]:
@@ -305,14 +345,22 @@ def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[l
     from chaosynth.texture.pipeline import PatchTask, synthesize_patch
 
     params = texture_params()
-    opts = dict(lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
-                dim_method=params.dim_method, fnn_threshold=params.fnn_threshold)
+    opts = dict(
+        lags=params.lags,
+        dims=params.dims,
+        max_lag=params.max_lag,
+        max_dim=params.max_dim,
+        dim_method=params.dim_method,
+        fnn_threshold=params.fnn_threshold,
+    )
     clip = make_clip(src, 100, 100, frames)[..., None]  # a 100x100 window of the flag
     t = clip.shape[0]
     flat = clip.reshape(t, -1)
     step = 2048
-    chunks = [PixelEstimateTask(i, flat[:, a : a + step].astype(np.float64), opts)
-              for i, a in enumerate(range(0, flat.shape[1], step))]
+    chunks = [
+        PixelEstimateTask(i, flat[:, a : a + step].astype(np.float64), opts)
+        for i, a in enumerate(range(0, flat.shape[1], step))
+    ]
     e_plain, e_prof, e_st = _profiled(estimate_chunk, chunks)
     n_px = flat.shape[1]
     mi = _cum(e_st, "delayed_mutual_information") + _cum(e_st, "choose_lag")
@@ -321,8 +369,17 @@ def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[l
     maps = estimate_pixel_maps(clip, options=opts)
     rng = np.random.default_rng(0)
     boxes = [(int(y), int(y) + 25, int(x), int(x) + 25) for y, x in rng.integers(0, 100 - 25, (n_patches, 2))]
-    tasks = [PatchTask(i, np.ascontiguousarray(clip[:, y0:y1, x0:x1]), 2 * frames, frames - 1, params,
-                       maps.for_box((y0, y1, x0, x1))) for i, (y0, y1, x0, x1) in enumerate(boxes)]
+    tasks = [
+        PatchTask(
+            i,
+            np.ascontiguousarray(clip[:, y0:y1, x0:x1]),
+            2 * frames,
+            frames - 1,
+            params,
+            maps.for_box((y0, y1, x0, x1)),
+        )
+        for i, (y0, y1, x0, x1) in enumerate(boxes)
+    ]
     p_plain, p_prof, p_st = _profiled(synthesize_patch, tasks)
     fit = _cum(p_st, "fit", "predict/kernel.py")
     fc = _cum(p_st, "forecast", "predict/kernel.py")
@@ -332,8 +389,10 @@ def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[l
     hd_px, hd_patches = 1280 * 720, 4080
     lines = [
         f"cProfile, one BLAS thread, 25x25 grey patches of the flag, {frames} input frames → {2 * frames} new "
-        f"(cProfile inflates the many small calls; shares are of the profiled time, seconds are unprofiled).", "",
-        "| stage | unprofiled | share of its stage |", "|---|---:|---:|",
+        f"(cProfile inflates the many small calls; shares are of the profiled time, seconds are unprofiled).",
+        "",
+        "| stage | unprofiled | share of its stage |",
+        "|---|---:|---:|",
         f"| **per-pixel estimate** (`texture.estimate`, once per clip, {len(chunks)} chunks of ≤{step} series) | "
         f"{1e6 * per_px:.0f} µs/pixel | 100% |",
         f"| · mutual information (`delayed_mutual_information`, `choose_lag`) | | {100 * mi / e_prof:.0f}% |",
@@ -346,9 +405,15 @@ def profile_patches(src: np.ndarray, frames: int, n_patches: int = 8) -> tuple[l
         "",
         f"For the 1280x720x100 goal clip this predicts {per_px * hd_px:.0f} CPU s of estimate "
         f"({hd_px:,} pixels) and {per_patch * hd_patches:.0f} CPU s of patches ({hd_patches:,} patches): "
-        f"{(per_px * hd_px + per_patch * hd_patches) / 2:.0f} s on two idle cores.", "",
-        "Top functions of the estimate (per 1000 pixels):", "", *_top(e_st, n_px / 1000, "1000 px"), "",
-        "Top functions of a patch:", "", *_top(p_st, n_patches, "patch"),
+        f"{(per_px * hd_px + per_patch * hd_patches) / 2:.0f} s on two idle cores.",
+        "",
+        "Top functions of the estimate (per 1000 pixels):",
+        "",
+        *_top(e_st, n_px / 1000, "1000 px"),
+        "",
+        "Top functions of a patch:",
+        "",
+        *_top(p_st, n_patches, "patch"),
     ]
     return lines, per_patch
 
@@ -360,8 +425,12 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--quick", action="store_true", help="small sizes and frame counts only, no goal run")
     ap.add_argument("--jobs", type=int, default=2, help="workers of the sweeps (default 2)")
-    ap.add_argument("--cache", type=Path, default=Path(tempfile.gettempdir()) / "chaosynth-bench-scale",
-                    help="folder of the generated clips and outputs")
+    ap.add_argument(
+        "--cache",
+        type=Path,
+        default=Path(tempfile.gettempdir()) / "chaosynth-bench-scale",
+        help="folder of the generated clips and outputs",
+    )
     ap.add_argument("--no-goal", action="store_true", help="skip the 1280x720 goal runs")
     ap.add_argument("--no-profile", action="store_true")
     args = ap.parse_args(argv)
@@ -379,7 +448,9 @@ def main(argv=None) -> int:
     def out(*lines):
         print(*lines, sep="\n", flush=True)
 
-    out("## Scale", "",
+    out(
+        "## Scale",
+        "",
         f"`benchmarks/bench_scale.py{' --quick' if args.quick else ''}` on {platform.machine()}, "
         f"{psutil.cpu_count()} cores, {psutil.virtual_memory().total / 2**30:.0f} GB RAM, Python "
         f"{platform.python_version()}, numpy {numpy.__version__}; `chaosynth texture --gray` defaults "
@@ -389,7 +460,9 @@ def main(argv=None) -> int:
         f"250 frames; every output is {FACTOR}x its input. Wall and synth(esis) times are as measured; CPU is "
         f"user + system time of the command and all its workers (it does not grow when other jobs share the "
         f"cores, wall time does: *load* is the mean 1-minute load average during the run). Peak memory: "
-        f"largest sum of RSS over the process tree (parent and workers), sampled every 0.1 s.", "")
+        f"largest sum of RSS over the process tree (parent and workers), sampled every 0.1 s.",
+        "",
+    )
 
     rows = []
     out(f"### Against pixels ({SWEEP_FRAMES} input frames → {FACTOR * SWEEP_FRAMES})", "", TABLE_HEAD)
@@ -417,31 +490,42 @@ def main(argv=None) -> int:
     if goal:
         w, h = GOAL["size"]
         inp = clip_file(args.cache, src, w, h, GOAL["frames"])
-        out("", f"### Goal: {w}x{h}x{GOAL['frames']} grey → {GOAL['output']} frames", "",
+        out(
+            "",
+            f"### Goal: {w}x{h}x{GOAL['frames']} grey → {GOAL['output']} frames",
+            "",
             "| executor | wall s | synth s | CPU s | peak MB (tree) | largest process MB | load | output sha256 |",
-            "|---|---:|---:|---:|---:|---:|---:|---|")
-        for name, kw in [("pool, 2 workers", dict(jobs=2)),
-                         ("dask LocalCluster, 2 workers", dict(jobs=2, scheduler="local")),
-                         ("1 worker (serial, BLAS 1 thread)", dict(jobs=1, pin=True))]:
+            "|---|---:|---:|---:|---:|---:|---:|---|",
+        )
+        for name, kw in [
+            ("pool, 2 workers", dict(jobs=2)),
+            ("dask LocalCluster, 2 workers", dict(jobs=2, scheduler="local")),
+            ("1 worker (serial, BLAS 1 thread)", dict(jobs=1, pin=True)),
+        ]:
             path = args.cache / f"goal_{len(goal_rows)}.avi"
             res = run_texture(inp, path, GOAL["output"], **kw)
             res["digest"] = frames_digest(path)
             goal_rows[name] = res
-            out(f"| {name} | {res['wall']:.1f} | {res['stats']['timing']['synthesize']:.1f} | {res['cpu']:.0f} | "
-                f"{res['peak_mb']:.0f} | {res['peak_single_mb']:.0f} | {res['load']:.1f} | `{res['digest']}` |")
+            out(
+                f"| {name} | {res['wall']:.1f} | {res['stats']['timing']['synthesize']:.1f} | {res['cpu']:.0f} | "
+                f"{res['peak_mb']:.0f} | {res['peak_single_mb']:.0f} | {res['load']:.1f} | `{res['digest']}` |"
+            )
         pool = goal_rows["pool, 2 workers"]
         one = goal_rows["1 worker (serial, BLAS 1 thread)"]
         px_rows.append(sweep_row("pixels", w, h, GOAL["frames"], pool))
         speed = one["stats"]["timing"]["synthesize"] / pool["stats"]["timing"]["synthesize"]
         ideal = pool["cpu"] / 2
         same = len({r["digest"] for r in goal_rows.values()}) == 1
-        out("", f"Speed-up 1 → 2 workers (synthesis wall time): **{speed:.2f}x** (goal {GOAL['speedup']}x); "
-                f"CPU time 1 worker {one['cpu']:.0f} s, 2 workers {pool['cpu']:.0f} s. "
-                f"Wall time with 2 workers: **{pool['wall']:.0f} s** (goal {GOAL['seconds']} s; "
-                f"CPU/2 = {ideal:.0f} s is what two otherwise idle cores would give); peak memory "
-                f"**{pool['peak_mb'] / 1024:.2f} GB** (goal {GOAL['gigabytes']:g} GB). "
-                f"Outputs bit-identical across executors: **{'yes' if same else 'NO'}**. "
-                f"{pool['stats']['patches']:,} patches.")
+        out(
+            "",
+            f"Speed-up 1 → 2 workers (synthesis wall time): **{speed:.2f}x** (goal {GOAL['speedup']}x); "
+            f"CPU time 1 worker {one['cpu']:.0f} s, 2 workers {pool['cpu']:.0f} s. "
+            f"Wall time with 2 workers: **{pool['wall']:.0f} s** (goal {GOAL['seconds']} s; "
+            f"CPU/2 = {ideal:.0f} s is what two otherwise idle cores would give); peak memory "
+            f"**{pool['peak_mb'] / 1024:.2f} GB** (goal {GOAL['gigabytes']:g} GB). "
+            f"Outputs bit-identical across executors: **{'yes' if same else 'NO'}**. "
+            f"{pool['stats']['patches']:,} patches.",
+        )
     rows = px_rows + [r for r in fr_rows if r["frames"] != SWEEP_FRAMES or r["size"] != "x".join(map(str, SWEEP_SIZE))]
 
     # Growth.  The smallest clips are dominated by start-up (a pool, imports), so the fits use runs
@@ -452,27 +536,37 @@ def main(argv=None) -> int:
     if len({r["pixels"] for r in big}) >= 2 and len({r["frames"] for r in big}) >= 2:
         a, b, r2 = fit_growth(big, "cpu")
         aw, bw, r2w = fit_growth(big, "wall_synth")
-        out(f"Least squares on logs over the {len(big)} runs of at least 50 patches: "
+        out(
+            f"Least squares on logs over the {len(big)} runs of at least 50 patches: "
             f"**CPU time ∝ pixels^{a:.2f} · frames^{b:.2f}** (R² {r2:.3f}); synthesis wall time ∝ "
-            f"pixels^{aw:.2f} · frames^{bw:.2f} (R² {r2w:.3f}, noisier: shared cores).")
+            f"pixels^{aw:.2f} · frames^{bw:.2f} (R² {r2w:.3f}, noisier: shared cores)."
+        )
     else:
         out("Too few runs of at least 50 patches for a fit.")
     if len(pxs) >= 2:
-        out("", f"Pixel sweep alone: CPU exponent {slope([r['pixels'] for r in pxs], [r['cpu'] for r in pxs]):.2f}; "
-                f"frame sweep alone: CPU exponent {slope([r['frames'] for r in fr_rows], [r['cpu'] for r in fr_rows]):.2f}. "
-                f"Peak memory ∝ pixels^{slope([r['pixels'] for r in px_rows], [r['peak_mb'] for r in px_rows]):.2f} "
-                f"over the pixel sweep, above a fixed ~{min(r['peak_mb'] for r in px_rows):.0f} MB of three "
-                f"interpreters (parent and two workers) with numpy, scipy and OpenCV.")
+        out(
+            "",
+            f"Pixel sweep alone: CPU exponent {slope([r['pixels'] for r in pxs], [r['cpu'] for r in pxs]):.2f}; "
+            f"frame sweep alone: CPU exponent {slope([r['frames'] for r in fr_rows], [r['cpu'] for r in fr_rows]):.2f}. "
+            f"Peak memory ∝ pixels^{slope([r['pixels'] for r in px_rows], [r['peak_mb'] for r in px_rows]):.2f} "
+            f"over the pixel sweep, above a fixed ~{min(r['peak_mb'] for r in px_rows):.0f} MB of three "
+            f"interpreters (parent and two workers) with numpy, scipy and OpenCV.",
+        )
 
     w, h = (1280, 720) if not args.quick else (320, 240)
     n_new = 200 if not args.quick else 100
     sm = stitch_memory(n_new, w, h)
-    out("", f"### Stitch memory ({w}x{h}, {n_new} new frames, synthetic patches, no model)", "",
-        "| stitcher | peak RSS MB | growth over start MB | seconds |", "|---|---:|---:|---:|",
+    out(
+        "",
+        f"### Stitch memory ({w}x{h}, {n_new} new frames, synthetic patches, no model)",
+        "",
+        "| stitcher | peak RSS MB | growth over start MB | seconds |",
+        "|---|---:|---:|---:|",
         f"| whole-frame float32 accumulator (`Stitcher` + `to_uint8`, before) | {sm['whole'][0]:.0f} | "
         f"{sm['whole'][1]:.0f} | {sm['whole'][2]:.1f} |",
         f"| band by band into uint8 (`StreamingStitcher`, now) | {sm['band'][0]:.0f} | {sm['band'][1]:.0f} | "
-        f"{sm['band'][2]:.1f} |")
+        f"{sm['band'][2]:.1f} |",
+    )
 
     if not args.no_profile:
         lines, _ = profile_patches(src, SWEEP_FRAMES, n_patches=4 if args.quick else 8)

@@ -38,10 +38,16 @@ CLIPS = [
 ]
 
 # the texture command's kernel model (--method kernel): the measured settings on the kernel grid
-DEFAULT = dict(patch=presets.KERNEL_PATCH, overlap=presets.KERNEL_OVERLAP,
-               params=PredictParams(standardize=presets.TEXTURE_STANDARDIZE, **presets.TEXTURE_MODEL))
-PAPER = dict(patch=presets.KERNEL_PATCH, overlap=0, params=PredictParams(standardize="none", bandwidth=0.5, pull=1.0,
-                                                       consistent=False, branch=False))
+DEFAULT = dict(
+    patch=presets.KERNEL_PATCH,
+    overlap=presets.KERNEL_OVERLAP,
+    params=PredictParams(standardize=presets.TEXTURE_STANDARDIZE, **presets.TEXTURE_MODEL),
+)
+PAPER = dict(
+    patch=presets.KERNEL_PATCH,
+    overlap=0,
+    params=PredictParams(standardize="none", bandwidth=0.5, pull=1.0, consistent=False, branch=False),
+)
 
 
 def load(name, crop):
@@ -87,13 +93,17 @@ def main():
     if args.only:
         clips = [c for c in clips if args.only in c[0]]
     ex, close = make_executor(2)
-    print("Columns: sat = output pixels at 0/255 beyond the source's share; sd = windowed temporal std ratio "
-          "(min-max, window T/4); drift = max |window mean - source mean| / source temporal sigma; "
-          "seam = change of the border/elsewhere gradient ratio vs the source; jumps = frame differences above "
-          "the source's 99th percentile; copy = near-copy fraction / longest run; spec, hist = distance to the "
-          "source over the source-halves distance. Source self figures in brackets (its own windows). "
-          "Checks: sat, sd, drift, seam, jumps.\n")
-    print("| clip | frames | s | sat | sd [source] | drift [source] | seam | jumps (max ratio) | copy / run | spec | hist | checks |")
+    print(
+        "Columns: sat = output pixels at 0/255 beyond the source's share; sd = windowed temporal std ratio "
+        "(min-max, window T/4); drift = max |window mean - source mean| / source temporal sigma; "
+        "seam = change of the border/elsewhere gradient ratio vs the source; jumps = frame differences above "
+        "the source's 99th percentile; copy = near-copy fraction / longest run; spec, hist = distance to the "
+        "source over the source-halves distance. Source self figures in brackets (its own windows). "
+        "Checks: sat, sd, drift, seam, jumps.\n"
+    )
+    print(
+        "| clip | frames | s | sat | sd [source] | drift [source] | seam | jumps (max ratio) | copy / run | spec | hist | checks |"
+    )
     print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     try:
         for name, crop in clips:
@@ -105,21 +115,27 @@ def main():
             for label, cfg in variants:
                 r = run(fr, cfg, ex)
                 seam = r.get("seam_ratio_change")
-                print(f"| {Path(name).stem}{' (' + label + ')' if args.variants else ''}"
-                      f"{f' {crop}x{crop} crop' if crop else ''} | {t}->{3 * t} | {r['seconds']:.0f} | "
-                      f"{r['saturation_excess']:.4f} | {r['std_ratio_min']:.2f}-{r['std_ratio_max']:.2f} "
-                      f"[{sd_self.min():.2f}-{sd_self.max():.2f}] | {r['mean_drift_max']:.2f} [{dr_self.max():.2f}] | "
-                      f"{seam if seam is None else f'{seam:+.3f}'} | {r['jump_count']} ({r['jump_max_ratio']:.2f}) | "
-                      f"{r['near_copy_fraction']:.2f} / {r['near_copy_longest_run']} | {r['spectrum_ratio']:.2f} | "
-                      f"{r['histogram_ratio']:.2f} | {verdict(r)} |", flush=True)
+                print(
+                    f"| {Path(name).stem}{' (' + label + ')' if args.variants else ''}"
+                    f"{f' {crop}x{crop} crop' if crop else ''} | {t}->{3 * t} | {r['seconds']:.0f} | "
+                    f"{r['saturation_excess']:.4f} | {r['std_ratio_min']:.2f}-{r['std_ratio_max']:.2f} "
+                    f"[{sd_self.min():.2f}-{sd_self.max():.2f}] | {r['mean_drift_max']:.2f} [{dr_self.max():.2f}] | "
+                    f"{seam if seam is None else f'{seam:+.3f}'} | {r['jump_count']} ({r['jump_max_ratio']:.2f}) | "
+                    f"{r['near_copy_fraction']:.2f} / {r['near_copy_longest_run']} | {r['spectrum_ratio']:.2f} | "
+                    f"{r['histogram_ratio']:.2f} | {verdict(r)} |",
+                    flush=True,
+                )
             if args.variants:
                 loop = np.concatenate([fr, fr, fr])
                 r = texture_report(fr, loop, n_source=t, window=max(2, t // 4))
-                print(f"| {Path(name).stem} (naive loop x3) | {t}->{3 * t} | 0 | {r['saturation_excess']:.4f} | "
-                      f"{r['std_ratio_min']:.2f}-{r['std_ratio_max']:.2f} | {r['mean_drift_max']:.2f} | - | "
-                      f"{r['jump_count']} ({r['jump_max_ratio']:.2f}) | {r['near_copy_fraction']:.2f} / "
-                      f"{r['near_copy_longest_run']} | {r['spectrum_ratio']:.2f} | {r['histogram_ratio']:.2f} | "
-                      f"{verdict(r)} |", flush=True)
+                print(
+                    f"| {Path(name).stem} (naive loop x3) | {t}->{3 * t} | 0 | {r['saturation_excess']:.4f} | "
+                    f"{r['std_ratio_min']:.2f}-{r['std_ratio_max']:.2f} | {r['mean_drift_max']:.2f} | - | "
+                    f"{r['jump_count']} ({r['jump_max_ratio']:.2f}) | {r['near_copy_fraction']:.2f} / "
+                    f"{r['near_copy_longest_run']} | {r['spectrum_ratio']:.2f} | {r['histogram_ratio']:.2f} | "
+                    f"{verdict(r)} |",
+                    flush=True,
+                )
     finally:
         close()
 

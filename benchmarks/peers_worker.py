@@ -27,8 +27,12 @@ def task_mi() -> dict:
     x = lorenz(10_000)
     t_loop, mi = best_of(lambda: [MI_basic(x[:-d], x[d:]) for d in range(1, 101)], 3)
     t_auto, tau = best_of(lambda: MI_for_delay(x), 3)
-    return {"mi_lags_1_100_s": t_loop, "mi_for_delay_s": t_auto, "mi_for_delay_tau": int(tau),
-            "mi_curve": [float(v) for v in mi]}
+    return {
+        "mi_lags_1_100_s": t_loop,
+        "mi_for_delay_s": t_auto,
+        "mi_for_delay_tau": int(tau),
+        "mi_curve": [float(v) for v in mi],
+    }
 
 
 def task_fnn() -> dict:
@@ -38,8 +42,12 @@ def task_fnn() -> dict:
     FNN_n(x, 17, maxDim=11, threshold=-1)  # first call imports scipy.spatial and matplotlib inside FNN_n
     t_full, (frac, _) = best_of(lambda: FNN_n(x, 17, maxDim=11, threshold=-1), 7)
     t_own, (_, dim) = best_of(lambda: FNN_n(x, 17), 7)
-    return {"fnn_d1_10_s": t_full, "fnn_fractions": [float(v) / 100 for v in frac],
-            "fnn_own_stop_s": t_own, "fnn_dim": int(dim)}
+    return {
+        "fnn_d1_10_s": t_full,
+        "fnn_fractions": [float(v) / 100 for v in frac],
+        "fnn_own_stop_s": t_own,
+        "fnn_dim": int(dim),
+    }
 
 
 def task_pixels(path: str) -> dict:
@@ -75,12 +83,21 @@ def _edm_forecaster(kind, train, lag, e, theta):
         # library: the training rows only (targets inside it); the query: the true history up to the
         # origin, then each prediction appended and the next one predicted from it (iterated)
         ntr = train.size
-        vals = list(np.concatenate([train, history[-(span + 1):]]))
+        vals = list(np.concatenate([train, history[-(span + 1) :]]))
         out = []
         for _ in range(steps):
             df = pd.DataFrame({"time": np.arange(1, len(vals) + 1), "x": vals})
-            kw = dict(dataFrame=df, columns="x", target="x", lib=f"1 {ntr - 1}", pred=f"{len(vals) - 1} {len(vals)}",
-                      E=e, tau=-lag, Tp=1, kdWorkers=1)
+            kw = dict(
+                dataFrame=df,
+                columns="x",
+                target="x",
+                lib=f"1 {ntr - 1}",
+                pred=f"{len(vals) - 1} {len(vals)}",
+                E=e,
+                tau=-lag,
+                Tp=1,
+                kdWorkers=1,
+            )
             if kind == "simplex":
                 r = Simplex(**kw)
             else:
@@ -104,13 +121,31 @@ def task_forecast(lag_arg: str) -> dict:
     df = pd.DataFrame({"time": np.arange(1, ntr + 1), "x": train})
     half = ntr // 2
     t0 = time.perf_counter()
-    ed = EmbedDimension(dataFrame=df, columns="x", target="x", maxE=10, lib=f"1 {half}", pred=f"{half + 1} {ntr - 1}",
-                        tau=-lag, numProcess=1, showPlot=False)
+    ed = EmbedDimension(
+        dataFrame=df,
+        columns="x",
+        target="x",
+        maxE=10,
+        lib=f"1 {half}",
+        pred=f"{half + 1} {ntr - 1}",
+        tau=-lag,
+        numProcess=1,
+        showPlot=False,
+    )
     e = int(ed["E"].iloc[int(np.argmax(ed["rho"].to_numpy()))])
     out["embed_dimension_s"] = time.perf_counter() - t0
     t0 = time.perf_counter()
-    pn = PredictNonlinear(dataFrame=df, columns="x", target="x", E=e, lib=f"1 {half}", pred=f"{half + 1} {ntr - 1}",
-                          tau=-lag, numProcess=1, showPlot=False)
+    pn = PredictNonlinear(
+        dataFrame=df,
+        columns="x",
+        target="x",
+        E=e,
+        lib=f"1 {half}",
+        pred=f"{half + 1} {ntr - 1}",
+        tau=-lag,
+        numProcess=1,
+        showPlot=False,
+    )
     theta = float(pn["theta"].iloc[int(np.argmax(pn["rho"].to_numpy()))])
     out["predict_nonlinear_s"] = time.perf_counter() - t0
     out["E"], out["theta"], out["tau"] = e, theta, -lag

@@ -333,8 +333,10 @@ def analyze_video(
             raise InputError(f"--pixel {r},{cc}: outside the {h}x{w} (rows x columns) frame")
     labels = ["grey"] if c == 1 else ["R", "G", "B"][:c]
     if on_stage is not None:
-        on_stage(f"{name}: {t} frames {w}x{h}x{c}; estimating τ and d of {hs * ws * c} pixel series"
-                 + (f" ({note})" if note else ""))
+        on_stage(
+            f"{name}: {t} frames {w}x{h}x{c}; estimating τ and d of {hs * ws * c} pixel series"
+            + (f" ({note})" if note else "")
+        )
     x = sub.reshape(t, -1).astype(np.float64)
     est = estimate_embedding(x, max_lag=ml, max_dim=max_dim, dim_method=dim_method, keep_curves=True)
     lags = est.lags.reshape(hs, ws, c)

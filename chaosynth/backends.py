@@ -15,8 +15,7 @@ from chaosynth.executors import SerialExecutor, default_jobs
 from chaosynth.parallel import process_pool
 
 
-def make_executor(jobs: int | None = None, scheduler: str | None = None
-                  ) -> tuple[cf.Executor, Callable[[], None]]:
+def make_executor(jobs: int | None = None, scheduler: str | None = None) -> tuple[cf.Executor, Callable[[], None]]:
     """An executor for ``jobs`` local workers, or for a dask scheduler.
 
     Parameters

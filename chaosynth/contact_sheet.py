@@ -66,8 +66,9 @@ def _tile_size(h: int, w: int, max_side: int) -> int:
     return min(side, max_side)
 
 
-def contact_sheet(source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike], *,
-                  max_side: int = MAX_SIDE) -> np.ndarray:
+def contact_sheet(
+    source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike], *, max_side: int = MAX_SIDE
+) -> np.ndarray:
     """Compose the contact sheet of one or several continuations of ``source``.
 
     Parameters
@@ -101,7 +102,8 @@ def contact_sheet(source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike],
             raise ParameterError(f"{what}: frame shape {y.shape[1:]} differs from the source's {s.shape[1:]}")
         full_at = lambda i, y=y: s[i] if i < len(s) else y[i - len(s)]  # noqa: E731
         tiles: list[tuple[str, np.ndarray, np.ndarray | None]] = [
-            (label, full_at(i)[None], np.array([i >= len(s)])) for i, label in contact_frames(len(s), len(y))]
+            (label, full_at(i)[None], np.array([i >= len(s)])) for i, label in contact_frames(len(s), len(y))
+        ]
         row = tile_clips(tiles, target=target, max_columns=len(tiles))[0]
         if name:
             head = np.full((LABEL_H, row.shape[1], 3), 255, np.uint8)
@@ -112,8 +114,13 @@ def contact_sheet(source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike],
     return np.ascontiguousarray(np.concatenate(blocks[:-1]))
 
 
-def write_contact_sheet(path: str | os.PathLike[str], source: ArrayLike, synth: ArrayLike | Mapping[str, ArrayLike], *,
-                        max_side: int = MAX_SIDE) -> Path:
+def write_contact_sheet(
+    path: str | os.PathLike[str],
+    source: ArrayLike,
+    synth: ArrayLike | Mapping[str, ArrayLike],
+    *,
+    max_side: int = MAX_SIDE,
+) -> Path:
     """Write :func:`contact_sheet` as a PNG (temporary file renamed into place).
 
     Parameters

@@ -69,9 +69,7 @@ def _import_distributed():
         import distributed  # noqa: F401
         from distributed import Client, LocalCluster
     except ImportError:
-        raise DaskUnavailable(
-            f"--scheduler needs dask.distributed, which is not installed; {INSTALL_HINT}"
-        ) from None
+        raise DaskUnavailable(f"--scheduler needs dask.distributed, which is not installed; {INSTALL_HINT}") from None
     return Client, LocalCluster
 
 
@@ -135,7 +133,8 @@ def probe_scheduler(address: str, timeout: float) -> None:
         raise DaskUnavailable(late) from None
     except EOFError:
         raise DaskUnavailable(
-            f"{address} is not a dask scheduler (it closed the connection without a dask handshake)") from None
+            f"{address} is not a dask scheduler (it closed the connection without a dask handshake)"
+        ) from None
     except OSError as exc:
         raise DaskUnavailable(f"{late} ({exc.strerror or type(exc).__name__})") from None
     if b"pickle-protocol" not in body:
@@ -201,8 +200,13 @@ class DaskExecutor(cf.Executor):
         self._inner.shutdown(wait=wait and not cancel_futures)
 
 
-def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEFAULT_RETRIES,
-                  connect_timeout: float | str | None = None):
+def dask_executor(
+    scheduler: str,
+    jobs: int | None = None,
+    *,
+    retries: int = DEFAULT_RETRIES,
+    connect_timeout: float | str | None = None,
+):
     """An executor on a dask cluster, and the function that shuts it down.
 
     Parameters
@@ -243,13 +247,20 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
             import dask
 
             with dask.config.set(LOCAL_CLUSTER_CONFIG):
-                cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",
-                                       silence_logs=logging.CRITICAL)
+                cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    dashboard_address=":0",
+                    silence_logs=logging.CRITICAL,
+                )
             client = Client(cluster)
         except Exception as exc:
             if cluster is not None:
                 cluster.close()
-            raise DaskUnavailable(f"cannot start a local dask cluster of {n} workers ({type(exc).__name__}: {exc})") from None
+            raise DaskUnavailable(
+                f"cannot start a local dask cluster of {n} workers ({type(exc).__name__}: {exc})"
+            ) from None
         try:
             client.register_plugin(_pin_plugin(), name="chaosynth-pin-blas")
         except Exception:
@@ -269,7 +280,8 @@ def dask_executor(scheduler: str, jobs: int | None = None, *, retries: int = DEF
         except (Exception, MemoryError) as exc:
             msg = " ".join(str(exc).split()) or type(exc).__name__
             raise DaskUnavailable(
-                f"could not reach a dask scheduler at {address} within {timeout:g} s ({msg})") from None
+                f"could not reach a dask scheduler at {address} within {timeout:g} s ({msg})"
+            ) from None
     executor = DaskExecutor(client, retries=retries)
 
     def close() -> None:

@@ -150,9 +150,7 @@ def forecast_series(
     fitted = model.summary()
     est = fitted.estimate
     if est is not None:
-        summary["channels"] = [
-            {"name": n, "lag": int(l), "dim": int(d)} for n, l, d in zip(names, est.lags, est.dims)
-        ]
+        summary["channels"] = [{"name": n, "lag": int(l), "dim": int(d)} for n, l, d in zip(names, est.lags, est.dims)]
         summary["neighbours"] = fitted.neighbours
         summary["bandwidth"] = fitted.bandwidth
         summary["select"] = select

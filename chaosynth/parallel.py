@@ -32,8 +32,16 @@ from collections.abc import Callable
 # Re-exported: their home is the ground floor, chaosynth.executors.
 from chaosynth.executors import SerialExecutor, default_jobs, pin_blas_threads
 
-__all__ = ["PARENT_POLL_SECONDS", "ProcessPool", "SerialExecutor", "default_jobs",
-           "pin_blas_threads", "process_pool", "terminate_workers", "worker_init"]
+__all__ = [
+    "PARENT_POLL_SECONDS",
+    "ProcessPool",
+    "SerialExecutor",
+    "default_jobs",
+    "pin_blas_threads",
+    "process_pool",
+    "terminate_workers",
+    "worker_init",
+]
 
 # A forked worker inherits the parent's unreachable-but-uncollected objects, and its
 # garbage collector frees them there.  For a PyAV codec context with FFmpeg's slice

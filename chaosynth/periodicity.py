@@ -60,8 +60,15 @@ def autocorrelation(signal: ArrayLike, *, name: str = "signal") -> np.ndarray | 
     return r
 
 
-def autocorrelation_period(signal: ArrayLike, fps: float, *, min_period: float = 0.3, max_period: float = 3.0,
-                           relative: float = 1.0, name: str = "signal") -> float:
+def autocorrelation_period(
+    signal: ArrayLike,
+    fps: float,
+    *,
+    min_period: float = 0.3,
+    max_period: float = 3.0,
+    relative: float = 1.0,
+    name: str = "signal",
+) -> float:
     """Period (seconds) of the autocorrelation peak chosen between ``min_period`` and ``max_period``.
 
     Parameters

@@ -95,8 +95,17 @@ def format_bytes(n: float) -> str:
     return f"{n:.3g} TB"  # pragma: no cover
 
 
-def texture_memory(n_frames: int, height: int, width: int, channels: int, n_new: int, *, patch: int | None,
-                   workers: int, method: str = "kernel") -> int:
+def texture_memory(
+    n_frames: int,
+    height: int,
+    width: int,
+    channels: int,
+    n_new: int,
+    *,
+    patch: int | None,
+    workers: int,
+    method: str = "kernel",
+) -> int:
     """Estimated peak bytes of a texture synthesis (parent and workers together).
 
     ``method="coherent"`` runs in the parent alone: the uint8 input and
@@ -110,8 +119,13 @@ def texture_memory(n_frames: int, height: int, width: int, channels: int, n_new:
 
         stride = max(1, size - default_overlap(size))
         n_patches = (height // stride + 2) * (width // stride + 2)
-        return (PROCESS_BASE_BYTES + 2 * n_frames * samples + 4 * n_frames * n_frames * n_patches
-                + 24 * samples + n_new * (samples + 8 * n_patches + 8))  # output, labels per patch
+        return (
+            PROCESS_BASE_BYTES
+            + 2 * n_frames * samples
+            + 4 * n_frames * n_frames * n_patches
+            + 24 * samples
+            + n_new * (samples + 8 * n_patches + 8)
+        )  # output, labels per patch
     base = PROCESS_BASE_BYTES * (1 + max(0, workers if workers > 1 else 0)) + 10 * n_frames * samples
     if patch is None:
         from chaosynth.presets import KERNEL_PATCH
@@ -131,8 +145,16 @@ def motion_memory(n_rows: int, channels: int, n_new: int, *, auto: bool = False)
     return need
 
 
-def check_memory(need: int, option: str, detail: str, *, per_unit: int | None = None, fixed: int = 0,
-                 unit: str = "frames", available: int | None = None) -> None:
+def check_memory(
+    need: int,
+    option: str,
+    detail: str,
+    *,
+    per_unit: int | None = None,
+    fixed: int = 0,
+    unit: str = "frames",
+    available: int | None = None,
+) -> None:
     """Refuse up front when ``need`` bytes exceed what is available.
 
     Parameters
@@ -161,12 +183,22 @@ def check_memory(need: int, option: str, detail: str, *, per_unit: int | None = 
     if per_unit:
         fit = max(0, (avail - fixed) // per_unit)
         hint = f"; at most about {fit} new {unit} fit" if fit else "; even the input alone does not fit"
-    raise InputError(f"{option}: the run would need about {format_bytes(need)} of memory at once ({detail}) "
-                     f"but {format_bytes(avail)} is available{hint}")
+    raise InputError(
+        f"{option}: the run would need about {format_bytes(need)} of memory at once ({detail}) "
+        f"but {format_bytes(avail)} is available{hint}"
+    )
 
 
-def check_texture_memory(shape: tuple[int, int, int, int], n_new: int, *, patch: int | None, jobs: int | None,
-                         method: str, option: str, available: int | None = None) -> None:
+def check_texture_memory(
+    shape: tuple[int, int, int, int],
+    n_new: int,
+    *,
+    patch: int | None,
+    jobs: int | None,
+    method: str,
+    option: str,
+    available: int | None = None,
+) -> None:
     """:func:`check_memory` for a texture run of ``n_new`` frames after a clip of ``shape`` (T, H, W, C)."""
     from chaosynth.parallel import default_jobs
 
@@ -178,13 +210,22 @@ def check_texture_memory(shape: tuple[int, int, int, int], n_new: int, *, patch:
     check_memory(fixed + per * n_new, option, detail, per_unit=per, fixed=fixed, available=available)
 
 
-def check_motion_memory(n_rows: int, channels: int, n_new: int, *, option: str, auto: bool = False,
-                        unit: str = "frames", available: int | None = None) -> None:
+def check_motion_memory(
+    n_rows: int,
+    channels: int,
+    n_new: int,
+    *,
+    option: str,
+    auto: bool = False,
+    unit: str = "frames",
+    available: int | None = None,
+) -> None:
     """:func:`check_memory` for a mocap or series forecast."""
     fixed = motion_memory(n_rows, channels, 0, auto=auto)
     per = motion_memory(n_rows, channels, 1, auto=auto) - fixed
     detail = f"{n_rows} {unit} of {channels} channel(s), {n_new} new" + (", --auto" if auto else "")
     if auto:  # the leave-one-out tuning alone: name --auto, not the length
-        check_memory(fixed, "--auto", f"its {n_rows} x {n_rows} distance table over the input's {unit}",
-                     available=available)
+        check_memory(
+            fixed, "--auto", f"its {n_rows} x {n_rows} distance table over the input's {unit}", available=available
+        )
     check_memory(fixed + per * n_new, option, detail, per_unit=per, fixed=fixed, unit=unit, available=available)

@@ -42,9 +42,7 @@ def as_series(x: ArrayLike, name: str = "x", *, min_length: int = 2, ndim: int =
     if arr.ndim != ndim:
         raise ParameterError(f"{name}: expected a {ndim}-D array, got shape {arr.shape}")
     if arr.shape[0] < min_length:
-        raise ParameterError(
-            f"{name}: needs at least {min_length} time steps, got shape {arr.shape}"
-        )
+        raise ParameterError(f"{name}: needs at least {min_length} time steps, got shape {arr.shape}")
     if ndim == 2 and arr.shape[1] < 1:
         raise ParameterError(f"{name}: has no channels, shape {arr.shape}")
     if not np.all(np.isfinite(arr)):

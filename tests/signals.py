@@ -41,8 +41,16 @@ def paper_signals(n: int = 600, period: float = 37.3) -> dict[str, np.ndarray]:
     }
 
 
-def ar_texture(rng: np.random.Generator, t: int = 60, h: int = 24, w: int = 32, c: int | None = None,
-               phi: float = 0.9, mean: float = 128.0, sd: float = 25.0) -> np.ndarray:
+def ar_texture(
+    rng: np.random.Generator,
+    t: int = 60,
+    h: int = 24,
+    w: int = 32,
+    c: int | None = None,
+    phi: float = 0.9,
+    mean: float = 128.0,
+    sd: float = 25.0,
+) -> np.ndarray:
     """Stationary AR(1) video in time: consecutive frames correlated, far ones not."""
     shape = (h, w) if c is None else (h, w, c)
     x = np.empty((t,) + shape)

@@ -19,8 +19,14 @@ def numbered(t, h=16, w=20, start=0):
 def test_contact_frames_are_the_junction_and_the_multiples():
     picks = contact_frames(100, 200)
     assert [i for i, _ in picks] == [99, 100, 101, 102, 149, 299]
-    assert [lb for _, lb in picks] == ["frame 100 (src)", "frame 101", "frame 102", "frame 103",
-                                       "frame 150 (1.5x)", "frame 300 (3x)"]
+    assert [lb for _, lb in picks] == [
+        "frame 100 (src)",
+        "frame 101",
+        "frame 102",
+        "frame 103",
+        "frame 150 (1.5x)",
+        "frame 300 (3x)",
+    ]
     short = contact_frames(40, 20)  # a 1.5x output: the 3x frame is its last one
     assert short[-2:] == [(59, "frame 60 (1.5x)"), (59, "frame 60 (end)")]
     assert [i for i, _ in contact_frames(10, 2)] == [9, 10, 11, 11, 11]

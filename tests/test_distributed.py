@@ -55,8 +55,7 @@ def cluster():
     from chaosynth.distributed import LOCAL_CLUSTER_CONFIG
 
     with dask.config.set({"distributed.scheduler.allowed-failures": 1, **LOCAL_CLUSTER_CONFIG}):
-        cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0",
-                          silence_logs=50)
+        cl = LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=":0", silence_logs=50)
     yield cl
     cl.close()
 
@@ -199,8 +198,9 @@ def test_missing_dask_is_a_one_line_error(monkeypatch, small_avi, tmp_path):
     monkeypatch.setitem(sys.modules, "distributed", None)  # "import distributed" now raises ImportError
     with pytest.raises(ChaosynthError, match=r"pip install chaosynth\[dask\]"):
         make_executor(2, "local")
-    r = CliRunner().invoke(main, ["texture", str(small_avi), "--frames", "30", "-o", str(tmp_path / "o.avi"),
-                                  "--scheduler", "local", "-q"])
+    r = CliRunner().invoke(
+        main, ["texture", str(small_avi), "--frames", "30", "-o", str(tmp_path / "o.avi"), "--scheduler", "local", "-q"]
+    )
     assert r.exit_code == 1
     lines = [ln for ln in r.output.splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("Error:") and "pip install chaosynth[dask]" in lines[0]

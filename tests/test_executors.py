@@ -62,11 +62,17 @@ def test_parallel_does_not_import_distributed():
 
 
 def test_parallel_and_distributed_load_without_each_other():
-    code = ("import sys, importlib; importlib.import_module(sys.argv[1]); "
-            "print(sorted(m for m in sys.modules if m.startswith('chaosynth')))")
-    for mod, other in [("chaosynth.parallel", "chaosynth.distributed"), ("chaosynth.distributed", "chaosynth.parallel")]:
-        out = subprocess.run([sys.executable, "-c", code, mod], capture_output=True, text=True, check=True,
-                             cwd=PKG.parent).stdout
+    code = (
+        "import sys, importlib; importlib.import_module(sys.argv[1]); "
+        "print(sorted(m for m in sys.modules if m.startswith('chaosynth')))"
+    )
+    for mod, other in [
+        ("chaosynth.parallel", "chaosynth.distributed"),
+        ("chaosynth.distributed", "chaosynth.parallel"),
+    ]:
+        out = subprocess.run(
+            [sys.executable, "-c", code, mod], capture_output=True, text=True, check=True, cwd=PKG.parent
+        ).stdout
         loaded = set(ast.literal_eval(out))
         assert mod in loaded and other not in loaded and "chaosynth.backends" not in loaded, loaded
 
@@ -196,8 +202,11 @@ def _boom_at(k):
 # ------------------------------------------------------------------ bounded_map
 
 
-@pytest.mark.parametrize("make", [lambda: None, SerialExecutor, _Reversed, lambda: cf.ThreadPoolExecutor(3)],
-                         ids=["inline", "serial", "reversed", "threads"])
+@pytest.mark.parametrize(
+    "make",
+    [lambda: None, SerialExecutor, _Reversed, lambda: cf.ThreadPoolExecutor(3)],
+    ids=["inline", "serial", "reversed", "threads"],
+)
 def test_results_come_in_task_order(make):
     ex = make()
     assert list(bounded_map(_square, range(20), ex, in_flight=5)) == [i * i for i in range(20)]
@@ -339,8 +348,10 @@ def test_patch_and_chunk_failures_use_the_one_helper(monkeypatch):
     from chaosynth.texture import estimate
     from chaosynth.texture.pipeline import patch_failure
 
-    assert str(patch_failure(4, (15, 40, 15, 40), RuntimeError("x"))) == \
-        "patch 4 (rows 15:40, columns 15:40) failed: RuntimeError: x"
+    assert (
+        str(patch_failure(4, (15, 40, 15, 40), RuntimeError("x")))
+        == "patch 4 (rows 15:40, columns 15:40) failed: RuntimeError: x"
+    )
     real = estimate.estimate_embedding
 
     def cursed(series, **kw):  # fails on the chunk holding series 9

@@ -45,13 +45,16 @@ def test_defaults_are_the_series_presets(sine):
     np.testing.assert_array_equal(new, np.repeat(sine[-1:], 3, axis=0))
 
 
-@pytest.mark.parametrize("kw, match", [
-    ({"steps": 0}, "steps"),
-    ({"select": "best"}, "select must be"),
-    ({"select": "skill", "params": PredictParams(method="last")}, "needs the kernel"),
-    ({"select": "skill", "params": PredictParams(lags=(2, 2))}, "do not also fix"),
-    ({"names": ["only"]}, "1 name"),
-])
+@pytest.mark.parametrize(
+    "kw, match",
+    [
+        ({"steps": 0}, "steps"),
+        ({"select": "best"}, "select must be"),
+        ({"select": "skill", "params": PredictParams(method="last")}, "needs the kernel"),
+        ({"select": "skill", "params": PredictParams(lags=(2, 2))}, "do not also fix"),
+        ({"names": ["only"]}, "1 name"),
+    ],
+)
 def test_bad_arguments_raise_parameter_error(sine, kw, match):
     kw = {"steps": 4, **kw}
     with pytest.raises(ParameterError, match=match):

@@ -10,16 +10,49 @@ import pytest
 PKG = Path(__file__).resolve().parents[1] / "chaosynth"
 
 #: Modules that compute on arrays: no click, no command line, no file formats.
-PURE = (
-    ["embedding", "predict", "neighbours.py", "texture", "metrics", "evaluate.py", "evaluation", "analysis.py",
-     "presets.py", "params.py", "periodicity.py", "pixels.py"]
-    + [f"mocap/{m}.py" for m in ("motion", "cleanup", "gait", "quality", "skeleton", "kinematics", "rotations",
-                                  "pipeline", "model", "limits", "contacts", "positions", "bvh_kinematics")]
-)
+PURE = [
+    "embedding",
+    "predict",
+    "neighbours.py",
+    "texture",
+    "metrics",
+    "evaluate.py",
+    "evaluation",
+    "analysis.py",
+    "presets.py",
+    "params.py",
+    "periodicity.py",
+    "pixels.py",
+] + [
+    f"mocap/{m}.py"
+    for m in (
+        "motion",
+        "cleanup",
+        "gait",
+        "quality",
+        "skeleton",
+        "kinematics",
+        "rotations",
+        "pipeline",
+        "model",
+        "limits",
+        "contacts",
+        "positions",
+        "bvh_kinematics",
+    )
+]
 #: The numerical core imports nothing of chaosynth above it.
 CORE = ["embedding", "predict", "neighbours.py"]
-CORE_MAY_IMPORT = ("chaosynth.embedding", "chaosynth.predict", "chaosynth.neighbours", "chaosynth.errors",
-                   "chaosynth.validation", "chaosynth.presets", "chaosynth.params", "chaosynth.periodicity")
+CORE_MAY_IMPORT = (
+    "chaosynth.embedding",
+    "chaosynth.predict",
+    "chaosynth.neighbours",
+    "chaosynth.errors",
+    "chaosynth.validation",
+    "chaosynth.presets",
+    "chaosynth.params",
+    "chaosynth.periodicity",
+)
 
 
 def _files(entries):
@@ -70,7 +103,9 @@ def test_commands_do_not_import_each_other(command):
     assert path.is_file(), f"command {command} has no module cli/{command}.py"
     others = {f"chaosynth.cli.{c}" for c in _commands() if c != command}
     bad = {m for m in _imports(path) if _under(m, others)}
-    assert not bad, f"cli/{command}.py imports the command module(s) {sorted(bad)}; move what they share to cli/common.py"
+    assert not bad, (
+        f"cli/{command}.py imports the command module(s) {sorted(bad)}; move what they share to cli/common.py"
+    )
 
 
 def test_the_command_check_sees_an_import_of_another_command(tmp_path):

@@ -24,8 +24,13 @@ def _modules_after(code: str) -> list[str]:
     """``sys.modules`` of a fresh interpreter after running ``code`` (this tree first on the path)."""
     script = f"import json, sys\n{code}\nprint(json.dumps(sorted(sys.modules)))"
     env_path = str(ROOT)
-    res = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True,
-                         env={"PYTHONPATH": env_path, "PATH": "/usr/bin:/bin"})
+    res = subprocess.run(
+        [sys.executable, "-c", script],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={"PYTHONPATH": env_path, "PATH": "/usr/bin:/bin"},
+    )
     return json.loads(res.stdout)
 
 
@@ -62,11 +67,16 @@ def test_the_library_functions_behind_the_commands_are_exported():
     assert chaosynth.analyze_series is analyze_series and chaosynth.analyze_video is analyze_video
 
 
-@pytest.mark.parametrize("name, package", [
-    *((n, "chaosynth.evaluation") for n in ("evaluate_video", "evaluate_motion", "evaluate_series")),
-    *((n, "chaosynth.mocap.formats") for n in ("read_asf", "read_amc", "write_amc", "read_bvh", "write_bvh",
-                                               "write_bvh_like")),
-])
+@pytest.mark.parametrize(
+    "name, package",
+    [
+        *((n, "chaosynth.evaluation") for n in ("evaluate_video", "evaluate_motion", "evaluate_series")),
+        *(
+            (n, "chaosynth.mocap.formats")
+            for n in ("read_asf", "read_amc", "write_amc", "read_bvh", "write_bvh", "write_bvh_like")
+        ),
+    ],
+)
 def test_moved_names_are_read_from_their_new_homes(name, package):
     """Not from the modules kept for old imports (``chaosynth.evaluate``, ``chaosynth.mocap.asf``, ...)."""
     home = chaosynth._EXPORTS[name]

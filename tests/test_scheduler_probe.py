@@ -93,8 +93,9 @@ def garbage_server():
 def _run(clip, tmp_path, address, monkeypatch):
     monkeypatch.setenv("CHAOSYNTH_SCHEDULER_TIMEOUT", "1")
     t0 = time.monotonic()
-    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "30", "--scheduler", address, "-q",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main, ["texture", str(clip), "-n", "30", "--scheduler", address, "-q", "-o", str(tmp_path / "o.avi")]
+    )
     elapsed = time.monotonic() - t0
     assert r.exit_code == 1, r.output
     lines = r.stderr.strip().splitlines()
@@ -128,6 +129,7 @@ def test_closed_port(clip, tmp_path, monkeypatch):
 
 def test_bad_timeout_setting(clip, tmp_path, monkeypatch, silent_listener):
     monkeypatch.setenv("CHAOSYNTH_SCHEDULER_TIMEOUT", "soon")
-    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "30", "--scheduler", silent_listener, "-q",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main, ["texture", str(clip), "-n", "30", "--scheduler", silent_listener, "-q", "-o", str(tmp_path / "o.avi")]
+    )
     assert r.exit_code == 1 and "CHAOSYNTH_SCHEDULER_TIMEOUT" in r.stderr

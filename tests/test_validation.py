@@ -11,12 +11,15 @@ from chaosynth.errors import ParameterError
 from chaosynth.validation import unit_interval
 
 
-@pytest.mark.parametrize(("interval", "inside", "outside"), [
-    ("(0, 1)", [1e-12, 0.5, np.float32(0.25)], [0, 1, -0.1]),
-    ("(0, 1]", [1e-12, 1, "0.75"], [0, 1.0000001]),
-    ("[0, 1)", [0, 0.999], [1, -1e-12]),
-    ("[0, 1]", [0, 1, 0.5], [1.5, -0.5]),
-])
+@pytest.mark.parametrize(
+    ("interval", "inside", "outside"),
+    [
+        ("(0, 1)", [1e-12, 0.5, np.float32(0.25)], [0, 1, -0.1]),
+        ("(0, 1]", [1e-12, 1, "0.75"], [0, 1.0000001]),
+        ("[0, 1)", [0, 0.999], [1, -1e-12]),
+        ("[0, 1]", [0, 1, 0.5], [1.5, -0.5]),
+    ],
+)
 def test_unit_interval_ends(interval, inside, outside):
     for v in inside:
         assert unit_interval(v, "p", interval) == float(v)

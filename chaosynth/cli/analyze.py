@@ -24,8 +24,15 @@ from chaosynth.errors import InputError
 @click.option("--max-lag", type=click.IntRange(min=2), default=None, help="Largest lag tried (default min(100, T/4)).")
 @click.option("--max-dim", type=click.IntRange(min=1), default=10, show_default=True)
 @click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default="fnn", show_default=True)
-@click.option("--plot", type=click.Path(dir_okay=False), default=None, help="PNG of the MI and dimension curves and the attractor.")
-@click.option("--pixel", default=None, help="Video: pixel 'ROW,COL' whose curves are plotted (default: the most active).")
+@click.option(
+    "--plot",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="PNG of the MI and dimension curves and the attractor.",
+)
+@click.option(
+    "--pixel", default=None, help="Video: pixel 'ROW,COL' whose curves are plotted (default: the most active)."
+)
 @click.option("--gray", is_flag=True, help="Video: analyse the grey-level clip.")
 @click.option("--force", is_flag=True, help="Overwrite an existing --plot file.")
 @select_option
@@ -50,14 +57,31 @@ def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, selec
             raise InputError("--select skill is for series; a video's pixels use mutual information and FNN")
         from chaosynth.cli.analyze_video import analyze_video
 
-        analyze_video(p, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, plot=plot, pixel=pixel,
-                      gray=gray, quiet=quiet, as_json=as_json)
+        analyze_video(
+            p,
+            max_lag=max_lag,
+            max_dim=max_dim,
+            dim_method=dim_method,
+            plot=plot,
+            pixel=pixel,
+            gray=gray,
+            quiet=quiet,
+            as_json=as_json,
+        )
         return
     s, _ = load_for_model(input)
     t = s.values.shape[0]
-    res = analyze_series(s.values, names=s.names, source=input, max_lag=max_lag, max_dim=max_dim,
-                         dim_method=dim_method, select=resolve_select(select, fixed=False, n_samples=t),
-                         tune_kh=tune_kh, on_stage=lambda m: info(m, quiet))
+    res = analyze_series(
+        s.values,
+        names=s.names,
+        source=input,
+        max_lag=max_lag,
+        max_dim=max_dim,
+        dim_method=dim_method,
+        select=resolve_select(select, fixed=False, n_samples=t),
+        tune_kh=tune_kh,
+        on_stage=lambda m: info(m, quiet),
+    )
     out, est, sel = res.summary, res.estimate, res.selection
     chans = out["channels"]
     if plot is not None:

@@ -29,9 +29,17 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
 
     p = input_file(path, folder_ok=True)
     clip = read_video(p, gray=gray)
-    res = analyse(clip.frames, source=p, fps=clip.fps, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method,
-                  pixel=_parse_pixel(pixel) if pixel is not None else None, with_attractor=plot is not None,
-                  on_stage=lambda m: info(m, quiet))
+    res = analyse(
+        clip.frames,
+        source=p,
+        fps=clip.fps,
+        max_lag=max_lag,
+        max_dim=max_dim,
+        dim_method=dim_method,
+        pixel=_parse_pixel(pixel) if pixel is not None else None,
+        with_attractor=plot is not None,
+        on_stage=lambda m: info(m, quiet),
+    )
     summary, est = res.summary, res.estimate
     t, (h, w, c) = summary["frames"], summary["size"]
     pix, note = summary["pixel"], res.note
@@ -46,9 +54,16 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
         def curve(arr, k):
             return None if arr is None else arr[k]
 
-        curves = PixelCurves(arow, acol, res.pixel["labels"], [curve(est.mi, k) for k in chans],
-                             [curve(est.dim_curve, k) for k in chans], [int(est.lags[k]) for k in chans],
-                             [int(est.dims[k]) for k in chans], [bool(est.constant[k]) for k in chans])
+        curves = PixelCurves(
+            arow,
+            acol,
+            res.pixel["labels"],
+            [curve(est.mi, k) for k in chans],
+            [curve(est.dim_curve, k) for k in chans],
+            [int(est.lags[k]) for k in chans],
+            [int(est.dims[k]) for k in chans],
+            [bool(est.constant[k]) for k in chans],
+        )
         colour = "" if c == 1 else " (maps: median over R, G, B)"
         plot_video_analysis(plot, lag_map=res.lag_map, dim_map=res.dim_map, constant_map=res.constant_map,
                             frame_hw=(h, w), lag_values=est.lags[active], dim_values=est.dims[active], pixel=curves,
@@ -69,8 +84,9 @@ def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quie
         click.echo(f"{name:<17} min {s['min']}  median {s['median']:g}  max {s['max']}   histogram {hist}")
     click.echo(f"constant channels {summary['constant_channels']} of {analysed}")
     for ch in pix["channels"]:
-        click.echo(f"pixel ({arow},{acol}) {ch['channel']}: τ {ch['lag']} ({ch['lag_rule']}), "
-                   f"d {ch['dim']} ({ch['dim_rule']})")
+        click.echo(
+            f"pixel ({arow},{acol}) {ch['channel']}: τ {ch['lag']} ({ch['lag_rule']}), d {ch['dim']} ({ch['dim_rule']})"
+        )
     if note:
         click.echo(f"note: {note}")
     if plot is not None:

@@ -90,8 +90,20 @@ def _output_problem(out: Path, inp: Path, force: bool) -> str | None:
     return None
 
 
-def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, overlap: int, gray: bool, params,
-                 crf: int, executor, quiet: bool, jobs: int | None = None) -> dict:
+def process_clip(
+    inp: Path,
+    out: Path,
+    *,
+    frames_factor: float,
+    patch: int,
+    overlap: int,
+    gray: bool,
+    params,
+    crf: int,
+    executor,
+    quiet: bool,
+    jobs: int | None = None,
+) -> dict:
     """Read, extend and write one clip; returns the summary of ``texture --json``."""
     from chaosynth.io.video import VideoWriter, read_video
     from chaosynth.texture.extend import extend_clip
@@ -101,9 +113,18 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
     t_read = time.perf_counter()
     bar = Progress(f"{inp.name} patches", quiet)
     try:
-        new, stats = extend_clip(clip.frames, frames_factor, name=inp.name, params=params, patch=patch,
-                                 overlap=overlap, jobs=jobs, executor=executor, on_progress=bar,
-                                 on_stage=lambda m: info(m, quiet))
+        new, stats = extend_clip(
+            clip.frames,
+            frames_factor,
+            name=inp.name,
+            params=params,
+            patch=patch,
+            overlap=overlap,
+            jobs=jobs,
+            executor=executor,
+            on_progress=bar,
+            on_stage=lambda m: info(m, quiet),
+        )
     finally:
         bar.close()
     t_synth = time.perf_counter()
@@ -115,22 +136,42 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
     t_end = time.perf_counter()
     head = {k: stats.pop(k) for k in ("input_frames", "output_frames", "synthesized_frames", "size")}
     return {
-        **head, "fps": clip.fps, **stats,
-        "timing": {"read": round(t_read - t0, 3), "synthesize": round(t_synth - t_read, 3),
-                   "write": round(t_end - t_synth, 3), "total": round(t_end - t0, 3)},
+        **head,
+        "fps": clip.fps,
+        **stats,
+        "timing": {
+            "read": round(t_read - t0, 3),
+            "synthesize": round(t_synth - t_read, 3),
+            "write": round(t_end - t_synth, 3),
+            "total": round(t_end - t0, 3),
+        },
     }
 
 
 @click.command("batch")
 @click.argument("folder", type=click.Path(file_okay=False))
-@click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), required=True,
-              help="Folder of the outputs (created if missing): <stem>.synth<ext> per clip.")
-@click.option("--frames-factor", type=FiniteFloat(min=1, min_open=True, max=MAX_FRAMES_FACTOR), default=3.0,
-              show_default=True,
-              help="Length of each output as a multiple of its input's length.")
+@click.option(
+    "-o",
+    "--output",
+    "outdir",
+    type=click.Path(file_okay=False),
+    required=True,
+    help="Folder of the outputs (created if missing): <stem>.synth<ext> per clip.",
+)
+@click.option(
+    "--frames-factor",
+    type=FiniteFloat(min=1, min_open=True, max=MAX_FRAMES_FACTOR),
+    default=3.0,
+    show_default=True,
+    help="Length of each output as a multiple of its input's length.",
+)
 @click.option("--pattern", default="*.avi", show_default=True, help="Which entries of FOLDER to process (glob).")
-@click.option("--ext", type=click.Choice(WRITABLE), default=None,
-              help="Output format (default: the input's extension, .avi when that cannot be written).")
+@click.option(
+    "--ext",
+    type=click.Choice(WRITABLE),
+    default=None,
+    help="Output format (default: the input's extension, .avi when that cannot be written).",
+)
 @texture_grid_options
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
 @model_options(**presets.command_defaults("batch"))
@@ -138,8 +179,25 @@ def process_clip(inp: Path, out: Path, *, frames_factor: float, patch: int, over
 @force_option
 @json_option
 @click.pass_context
-def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap, jobs, scheduler, gray, crf, quiet,
-            force, as_json, **kw):
+def command(
+    ctx,
+    /,
+    folder,
+    outdir,
+    frames_factor,
+    pattern,
+    ext,
+    patch,
+    overlap,
+    jobs,
+    scheduler,
+    gray,
+    crf,
+    quiet,
+    force,
+    as_json,
+    **kw,
+):
     """Extend every clip in FOLDER matching --pattern to --frames-factor times its length.
 
     One status line per clip (done / skipped / failed: reason) and a final
@@ -190,9 +248,21 @@ def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap,
                 try:
                     if executor is None:
                         executor, close = make_executor(jobs, scheduler)
-                    rec.update(process_clip(inp, out, frames_factor=frames_factor, patch=patch, overlap=overlap,
-                                            gray=gray, params=params, crf=crf, executor=executor, quiet=quiet,
-                                            jobs=jobs))
+                    rec.update(
+                        process_clip(
+                            inp,
+                            out,
+                            frames_factor=frames_factor,
+                            patch=patch,
+                            overlap=overlap,
+                            gray=gray,
+                            params=params,
+                            crf=crf,
+                            executor=executor,
+                            quiet=quiet,
+                            jobs=jobs,
+                        )
+                    )
                     rec["status"] = "done"
                 except (KeyboardInterrupt, SystemExit):
                     raise
@@ -202,7 +272,7 @@ def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap,
                     reason = _reason(exc)
                     for prefix in (f"{inp}: ", f"{inp.name}: "):
                         if reason.startswith(prefix):
-                            reason = reason[len(prefix):]
+                            reason = reason[len(prefix) :]
                     rec.update(status="failed", reason=reason, seconds=round(time.perf_counter() - t0, 3))
                     cause = exc.__cause__ or exc
                     if not isinstance(cause, ChaosynthError):
@@ -212,8 +282,10 @@ def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap,
                         executor = close = None
             records.append(rec)
             if rec["status"] == "done":
-                say(f"{tag}: done -> {out} ({rec['input_frames']} -> {rec['output_frames']} frames, "
-                    f"{rec['timing']['total']:.1f} s)")
+                say(
+                    f"{tag}: done -> {out} ({rec['input_frames']} -> {rec['output_frames']} frames, "
+                    f"{rec['timing']['total']:.1f} s)"
+                )
             elif rec["status"] == "skipped":
                 say(f"{tag}: skipped ({out} exists; --force redoes it)")
             else:
@@ -223,8 +295,17 @@ def command(ctx, /, folder, outdir, frames_factor, pattern, ext, patch, overlap,
             close()
     counts = {s: sum(r["status"] == s for r in records) for s in ("done", "skipped", "failed")}
     if as_json:
-        emit_json({"input_dir": str(src), "output_dir": str(dst), "pattern": pattern, "frames_factor": frames_factor,
-                   "files": records, "counts": counts, "seconds": round(time.perf_counter() - t_start, 3)})
+        emit_json(
+            {
+                "input_dir": str(src),
+                "output_dir": str(dst),
+                "pattern": pattern,
+                "frames_factor": frames_factor,
+                "files": records,
+                "counts": counts,
+                "seconds": round(time.perf_counter() - t_start, 3),
+            }
+        )
     else:
         say(f"{len(records)} files: {counts['done']} done, {counts['skipped']} skipped, {counts['failed']} failed")
     if counts["failed"]:

@@ -71,12 +71,18 @@ def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH):
 # ------------------------------------------------------------------ series: lag/dimension selection
 
 select_option = click.option(
-    "--select", type=click.Choice(SELECT_METHODS), default=None,
+    "--select",
+    type=click.Choice(SELECT_METHODS),
+    default=None,
     help=f"Lag and dimension by mutual information + FNN, or by held-out forecast skill near that choice "
-         f"(default: {SERIES_SELECT}, or mi-fnn when --lag/--dim are given).")
+    f"(default: {SERIES_SELECT}, or mi-fnn when --lag/--dim are given).",
+)
 tune_kh_option = click.option(
-    "--tune-kh/--no-tune-kh", default=SERIES_TUNE_KH, show_default=True,
-    help="With --select skill: also choose --neighbours and --bandwidth by skill (unless given).")
+    "--tune-kh/--no-tune-kh",
+    default=SERIES_TUNE_KH,
+    show_default=True,
+    help="With --select skill: also choose --neighbours and --bandwidth by skill (unless given).",
+)
 
 
 def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) -> str:
@@ -90,9 +96,12 @@ def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) 
 
 def selection_line(sel) -> str:
     """One line: both choices and their held-out errors."""
+
     def fmt(est):
         return ", ".join(f"{int(l)}/{int(d)}" for l, d in zip(est.lags, est.dims))
 
-    return (f"lag/dim by MI+FNN {fmt(sel.base)} (held-out error {sel.base_score:.4g}); by skill {fmt(sel.estimate)}, "
-            f"N_n {sel.neighbours}, h {sel.bandwidth:g} (held-out error {sel.score:.4g}); "
-            f"{sel.n_origins} origins x {sel.horizon} steps in the last {sel.n_validation} samples")
+    return (
+        f"lag/dim by MI+FNN {fmt(sel.base)} (held-out error {sel.base_score:.4g}); by skill {fmt(sel.estimate)}, "
+        f"N_n {sel.neighbours}, h {sel.bandwidth:g} (held-out error {sel.score:.4g}); "
+        f"{sel.n_origins} origins x {sel.horizon} steps in the last {sel.n_validation} samples"
+    )

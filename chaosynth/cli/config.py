@@ -144,8 +144,9 @@ def load_config(path: str | Path, commands: dict[str, click.Command] | None = No
         else:
             cmd = importlib.import_module(f"chaosynth.cli.{table}").command if table in COMMANDS else None
         if cmd is None:
-            raise ConfigError(f"{p}: [{table}]: no such command{_suggest(table, COMMANDS)} "
-                              f"(tables: {', '.join(COMMANDS)})")
+            raise ConfigError(
+                f"{p}: [{table}]: no such command{_suggest(table, COMMANDS)} (tables: {', '.join(COMMANDS)})"
+            )
         names = option_names(cmd)
         out: dict = {}
         for key, value in body.items():

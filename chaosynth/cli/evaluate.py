@@ -24,7 +24,18 @@ from chaosynth.cli.options import (
 from chaosynth.errors import InputError, ParameterError
 
 #: Methods in table order when --methods is not given (then any other registered one).
-METHOD_ORDER = ("coherent", "kernel", "lds", "lds-stable", "lds-noisefree", "lds-det", "pca-ar", "loop", "last", "video-texture")
+METHOD_ORDER = (
+    "coherent",
+    "kernel",
+    "lds",
+    "lds-stable",
+    "lds-noisefree",
+    "lds-det",
+    "pca-ar",
+    "loop",
+    "last",
+    "video-texture",
+)
 
 
 def parse_methods(value: str | None, kind: str = "video") -> list[str]:
@@ -104,33 +115,78 @@ class _Stages:
 
 @click.command("evaluate")
 @click.argument("input", type=click.Path())
-@click.option("--methods", default=None,
-              help="Comma list of methods (default: all: kernel, lds, lds-stable, lds-noisefree, lds-det, pca-ar, "
-                   "loop, last, video-texture).")
-@click.option("--train-fraction", type=FiniteFloat(), default=presets.EVAL_TRAIN_FRACTION, show_default=True,
-              help="Held-out split: train on this share of the frames, predict the rest (strictly between 0 and 1).")
-@click.option("--length", type=FiniteFloat(), default=presets.EVAL_LENGTH, show_default=True,
-              help="Long synthesis length as a multiple of the input length (> 1).")
-@click.option("--report", type=click.Path(file_okay=False), default=None,
-              help="Write a folder with report.html, PNG plots and side-by-side clips.")
+@click.option(
+    "--methods",
+    default=None,
+    help="Comma list of methods (default: all: kernel, lds, lds-stable, lds-noisefree, lds-det, pca-ar, "
+    "loop, last, video-texture).",
+)
+@click.option(
+    "--train-fraction",
+    type=FiniteFloat(),
+    default=presets.EVAL_TRAIN_FRACTION,
+    show_default=True,
+    help="Held-out split: train on this share of the frames, predict the rest (strictly between 0 and 1).",
+)
+@click.option(
+    "--length",
+    type=FiniteFloat(),
+    default=presets.EVAL_LENGTH,
+    show_default=True,
+    help="Long synthesis length as a multiple of the input length (> 1).",
+)
+@click.option(
+    "--report",
+    type=click.Path(file_okay=False),
+    default=None,
+    help="Write a folder with report.html, PNG plots and side-by-side clips.",
+)
 @click.option("--gray", is_flag=True, help="Video: evaluate the grey-level clip.")
 @click.option("--crop", default=None, help="Video: keep the window ROW,COL,HEIGHT,WIDTH (input pixels) first.")
-@click.option("--downscale", type=click.IntRange(min=1), default=1, show_default=True,
-              help="Video: average NxN pixel blocks (after --crop).")
+@click.option(
+    "--downscale",
+    type=click.IntRange(min=1),
+    default=1,
+    show_default=True,
+    help="Video: average NxN pixel blocks (after --crop).",
+)
 @click.option("--max-frames", type=click.IntRange(min=1), default=None, help="Use only the first N frames/samples.")
-@click.option("--asf", type=click.Path(dir_okay=False), default=None,
-              help="AMC input: skeleton (default: beside INPUT, same stem or CMU subject prefix 07_01.amc -> 07.asf).")
-@click.option("--fps", type=FPS, default=None,
-              help="Frame rate (default: the video's; 120 for AMC).")
+@click.option(
+    "--asf",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="AMC input: skeleton (default: beside INPUT, same stem or CMU subject prefix 07_01.amc -> 07.asf).",
+)
+@click.option("--fps", type=FPS, default=None, help="Frame rate (default: the video's; 120 for AMC).")
 @jobs_option("Worker processes for the kernel model's patches (default: all cores; at most the core count).")
-@click.option("--scheduler", default=None,
-              help="dask.distributed scheduler address for the kernel model's patches, or 'local' for a LocalCluster.")
+@click.option(
+    "--scheduler",
+    default=None,
+    help="dask.distributed scheduler address for the kernel model's patches, or 'local' for a LocalCluster.",
+)
 @quiet_option
 @force_option
 @json_option
 @click.pass_context
-def command(ctx, input, methods, train_fraction, length, report, gray, crop, downscale, max_frames, asf, fps, jobs,
-            scheduler, quiet, force, as_json):
+def command(
+    ctx,
+    input,
+    methods,
+    train_fraction,
+    length,
+    report,
+    gray,
+    crop,
+    downscale,
+    max_frames,
+    asf,
+    fps,
+    jobs,
+    scheduler,
+    quiet,
+    force,
+    as_json,
+):
     """Compare forecasting methods on INPUT: one row per method.
 
     INPUT is a video, an AMC motion (its ASF beside it) or a series (CSV, NPY,
@@ -177,8 +233,23 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     keep = report is not None
     try:
         if kind == "video":
-            ev, described = _video(ctx, inp, names, train_fraction, length, gray, crop_box, downscale, max_frames,
-                                   fps, jobs, stages, keep, quiet, scheduler)
+            ev, described = _video(
+                ctx,
+                inp,
+                names,
+                train_fraction,
+                length,
+                gray,
+                crop_box,
+                downscale,
+                max_frames,
+                fps,
+                jobs,
+                stages,
+                keep,
+                quiet,
+                scheduler,
+            )
         elif kind == "mocap":
             ev, described = _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages, keep, quiet)
         else:
@@ -205,12 +276,30 @@ def command(ctx, input, methods, train_fraction, length, report, gray, crop, dow
     click.echo("")
     for line in E.COLUMN_NOTES[kind]:
         click.echo(f"* {line}")
-    info(f"{len(names)} method(s) in {summary['seconds_total']:.1f} s"
-         + (f"; report {summary['report']}" if report is not None else ""), quiet)
+    info(
+        f"{len(names)} method(s) in {summary['seconds_total']:.1f} s"
+        + (f"; report {summary['report']}" if report is not None else ""),
+        quiet,
+    )
 
 
-def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_frames, fps, jobs, stages, keep, quiet,
-           scheduler=None):
+def _video(
+    ctx,
+    inp,
+    names,
+    train_fraction,
+    length,
+    gray,
+    crop,
+    downscale,
+    max_frames,
+    fps,
+    jobs,
+    stages,
+    keep,
+    quiet,
+    scheduler=None,
+):
     from chaosynth import evaluate as E
     from chaosynth.io.video import read_video
     from chaosynth.parallel import make_executor
@@ -222,16 +311,34 @@ def _video(ctx, inp, names, train_fraction, length, gray, crop, downscale, max_f
     if max_frames is not None and clip.n_frames >= max_frames:
         notes.insert(0, f"first {max_frames} frames read")
     t, h, w, c = frames.shape
-    info(f"{inp.name}: {clip.n_frames} frames {clip.width}x{clip.height}x{clip.channels}"
-         + (f"; evaluated as {t} frames {w}x{h}x{c} ({'; '.join(notes)})" if notes else ""), quiet)
+    info(
+        f"{inp.name}: {clip.n_frames} frames {clip.width}x{clip.height}x{clip.channels}"
+        + (f"; evaluated as {t} frames {w}x{h}x{c} ({'; '.join(notes)})" if notes else ""),
+        quiet,
+    )
     from chaosynth.resources import check_texture_memory
 
-    check_texture_memory(frames.shape, int(round(length * t)) - t, patch=d["patch"], jobs=jobs,
-                         method="kernel" if "kernel" in names else "baseline", option=f"--length {length:g}")
+    check_texture_memory(
+        frames.shape,
+        int(round(length * t)) - t,
+        patch=d["patch"],
+        jobs=jobs,
+        method="kernel" if "kernel" in names else "baseline",
+        option=f"--length {length:g}",
+    )
     executor, close = make_executor(jobs, scheduler) if "kernel" in names else (None, lambda: None)
     try:
-        ev = E.evaluate_video(frames, params, train_fraction=train_fraction, length=length, patch=d["patch"],
-                              overlap=d["overlap"], executor=executor, on_progress=stages, keep_outputs=keep)
+        ev = E.evaluate_video(
+            frames,
+            params,
+            train_fraction=train_fraction,
+            length=length,
+            patch=d["patch"],
+            overlap=d["overlap"],
+            executor=executor,
+            on_progress=stages,
+            keep_outputs=keep,
+        )
     finally:
         close()
     ev.fps = float(fps or clip.fps)
@@ -262,8 +369,16 @@ def _mocap(ctx, inp, names, train_fraction, length, asf, fps, max_frames, stages
     from chaosynth.resources import check_motion_memory
 
     check_motion_memory(len(values), values.shape[1], int(round(length * len(values))), option=f"--length {length:g}")
-    ev = E.evaluate_motion(skeleton, values, params, fps=rate, train_fraction=train_fraction, length=length,
-                           on_progress=stages, keep_outputs=keep)  # the pipeline's own model options
+    ev = E.evaluate_motion(
+        skeleton,
+        values,
+        params,
+        fps=rate,
+        train_fraction=train_fraction,
+        length=length,
+        on_progress=stages,
+        keep_outputs=keep,
+    )  # the pipeline's own model options
     return ev, {"skeleton": str(skel_path), "preprocessing": notes}
 
 
@@ -281,10 +396,12 @@ def _series(ctx, inp, names, train_fraction, length, max_frames, stages, keep, q
     info(f"{inp.name}: {len(values)} samples x {values.shape[1]} channel(s)", quiet)
     from chaosynth.resources import check_motion_memory
 
-    check_motion_memory(len(values), values.shape[1], int(round(length * len(values))), option=f"--length {length:g}",
-                        unit="samples")
-    ev = E.evaluate_series(values, params, train_fraction=train_fraction, length=length, on_progress=stages,
-                           keep_outputs=keep)
+    check_motion_memory(
+        len(values), values.shape[1], int(round(length * len(values))), option=f"--length {length:g}", unit="samples"
+    )
+    ev = E.evaluate_series(
+        values, params, train_fraction=train_fraction, length=length, on_progress=stages, keep_outputs=keep
+    )
     ev.names = list(s.names)
     return ev, {"channels_names": list(s.names), "preprocessing": notes}
 

@@ -61,8 +61,9 @@ class _Group(click.Group):
             click.echo(f"Error: {exc}", err=True)
             ctx.exit(1)
         except MemoryError:
-            click.echo(f"Error: out of memory; {OOM_HINTS.get(ctx.invoked_subcommand, 'try a smaller input')}",
-                       err=True)
+            click.echo(
+                f"Error: out of memory; {OOM_HINTS.get(ctx.invoked_subcommand, 'try a smaller input')}", err=True
+            )
             ctx.exit(1)
         except OSError as exc:
             click.echo(f"Error: {exc.strerror or exc}: {exc.filename or ''}".rstrip(": "), err=True)
@@ -78,8 +79,14 @@ class _Group(click.Group):
 
 @click.group(cls=_Group, context_settings={"help_option_names": ["--help"], "max_content_width": 100})
 @click.version_option(__version__, prog_name="chaosynth")
-@click.option("--config", type=click.Path(dir_okay=False), callback=_load_config, is_eager=True, expose_value=False,
-              help="TOML file of defaults: one [command] table each (flags on the command line win).")
+@click.option(
+    "--config",
+    type=click.Path(dir_okay=False),
+    callback=_load_config,
+    is_eager=True,
+    expose_value=False,
+    help="TOML file of defaults: one [command] table each (flags on the command line win).",
+)
 def main():
     """Make short recordings of repetitive motion last as long as you like.
 

@@ -62,43 +62,113 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 
 @click.command("mocap")
 @click.argument("input", type=click.Path(dir_okay=False), required=False)
-@click.option("--asf", type=click.Path(dir_okay=False), default=None,
-              help="Skeleton. Default: beside INPUT, same stem or the CMU subject prefix (07_01.amc -> 07.asf).")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), default=None,
-              help="Output AMC (BVH for a BVH input, CSV with --positions). Default: <stem>.synth.amc (.bvh) next to INPUT.")
-@click.option("--frames", "-n", type=click.IntRange(min=1), required=True,
-              help="Total length of the output in frames (the input frames 0..START included).")
+@click.option(
+    "--asf",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Skeleton. Default: beside INPUT, same stem or the CMU subject prefix (07_01.amc -> 07.asf).",
+)
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Output AMC (BVH for a BVH input, CSV with --positions). Default: <stem>.synth.amc (.bvh) next to INPUT.",
+)
+@click.option(
+    "--frames",
+    "-n",
+    type=click.IntRange(min=1),
+    required=True,
+    help="Total length of the output in frames (the input frames 0..START included).",
+)
 @click.option("--start", type=click.IntRange(min=0), default=None, help="Last input frame kept (default: the last).")
-@click.option("--fps", type=FiniteFloat(min=0, min_open=True, max=100000.0), default=presets.MOCAP_FPS, show_default=True,
-              help="Frame rate of an AMC motion (AMC files do not store it; CMU is 120). A BVH has its Frame Time.")
+@click.option(
+    "--fps",
+    type=FiniteFloat(min=0, min_open=True, max=100000.0),
+    default=presets.MOCAP_FPS,
+    show_default=True,
+    help="Frame rate of an AMC motion (AMC files do not store it; CMU is 120). A BVH has its Frame Time.",
+)
 @click.option("--bvh", type=click.Path(dir_okay=False), default=None, help="Also write the result as BVH.")
-@click.option("--render", type=click.Path(), default=None,
-              help="Also draw a stick-figure video (.mp4, .gif, .avi, .mkv or a PNG folder).")
-@click.option("--render-fps", type=FPS, default=30.0, show_default=True,
-              help="Frame rate of the --render video; motion frames are subsampled to it.")
+@click.option(
+    "--render",
+    type=click.Path(),
+    default=None,
+    help="Also draw a stick-figure video (.mp4, .gif, .avi, .mkv or a PNG folder).",
+)
+@click.option(
+    "--render-fps",
+    type=FPS,
+    default=30.0,
+    show_default=True,
+    help="Frame rate of the --render video; motion frames are subsampled to it.",
+)
 @click.option("--size", default="480x360", show_default=True, help="--render size WIDTHxHEIGHT.")
-@click.option("--positions", type=click.Path(dir_okay=False), default=None,
-              help="Model a CSV of 3-D joint positions (J*3 columns per frame) instead of an AMC; output CSV.")
-@click.option("--reference-joint", default=None,
-              help="With --positions: joint (index or header name) the others are taken relative to (default 0).")
-@click.option("--limits", type=click.Choice(["observed", "asf", "none"]), default="observed", show_default=True,
-              help="observed: the recording is written back verbatim and the continuation is clamped to the ASF "
-                   "joint limits widened to the range the performer reached; asf: clamp every output frame to the "
-                   "ASF limits -- this clamps the recording too (the first frames then differ from the input), "
-                   "the root shifted so planted feet stay put; none: no clamping.")
-@click.option("--standardize", type=click.Choice(["channel", "global", "none"]), default=MOCAP_STANDARDIZE,
-              show_default=True,
-              help="Channel scaling before embedding; global keeps degrees, so the big limbs lead the neighbour "
-                   "search.")
-@click.option("--scheduler", default=None,
-              help="Run the synthesis as one task on a dask.distributed scheduler (address or 'local').")
-@click.option("--held-out", is_flag=True, help="Add held-out accuracy (train on the first 67% as evaluate does, predict the rest) to the summary.")
+@click.option(
+    "--positions",
+    type=click.Path(dir_okay=False),
+    default=None,
+    help="Model a CSV of 3-D joint positions (J*3 columns per frame) instead of an AMC; output CSV.",
+)
+@click.option(
+    "--reference-joint",
+    default=None,
+    help="With --positions: joint (index or header name) the others are taken relative to (default 0).",
+)
+@click.option(
+    "--limits",
+    type=click.Choice(["observed", "asf", "none"]),
+    default="observed",
+    show_default=True,
+    help="observed: the recording is written back verbatim and the continuation is clamped to the ASF "
+    "joint limits widened to the range the performer reached; asf: clamp every output frame to the "
+    "ASF limits -- this clamps the recording too (the first frames then differ from the input), "
+    "the root shifted so planted feet stay put; none: no clamping.",
+)
+@click.option(
+    "--standardize",
+    type=click.Choice(["channel", "global", "none"]),
+    default=MOCAP_STANDARDIZE,
+    show_default=True,
+    help="Channel scaling before embedding; global keeps degrees, so the big limbs lead the neighbour search.",
+)
+@click.option(
+    "--scheduler",
+    default=None,
+    help="Run the synthesis as one task on a dask.distributed scheduler (address or 'local').",
+)
+@click.option(
+    "--held-out",
+    is_flag=True,
+    help="Add held-out accuracy (train on the first 67% as evaluate does, predict the rest) to the summary.",
+)
 @model_options(**presets.command_defaults("mocap"))
 @quiet_option
 @force_option
 @json_option
-def command(input, asf, output, frames, start, fps, bvh, render, render_fps, size, positions, reference_joint,
-            limits, standardize, scheduler, held_out, quiet, force, as_json, **kw):
+def command(
+    input,
+    asf,
+    output,
+    frames,
+    start,
+    fps,
+    bvh,
+    render,
+    render_fps,
+    size,
+    positions,
+    reference_joint,
+    limits,
+    standardize,
+    scheduler,
+    held_out,
+    quiet,
+    force,
+    as_json,
+    **kw,
+):
     """Extend the motion INPUT (.amc or .bvh) to FRAMES frames.
 
     The output starts with the input frames 0..START, as recorded, and
@@ -138,10 +208,43 @@ def command(input, asf, output, frames, start, fps, bvh, render, render_fps, siz
                 raise InputError(f"{flag} does not apply to a BVH input: {why}")
         if limits == "asf":
             raise InputError("--limits asf: a BVH file has no joint limits (use observed or none)")
-        return _bvh_input(Path(input), output, frames, start, render, render_fps, size, limits, held_out, params,
-                          quiet, force, as_json, t0, scheduler)
-    return _amc(Path(input), asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out,
-                params, quiet, force, as_json, t0, scheduler)
+        return _bvh_input(
+            Path(input),
+            output,
+            frames,
+            start,
+            render,
+            render_fps,
+            size,
+            limits,
+            held_out,
+            params,
+            quiet,
+            force,
+            as_json,
+            t0,
+            scheduler,
+        )
+    return _amc(
+        Path(input),
+        asf,
+        output,
+        frames,
+        start,
+        fps,
+        bvh,
+        render,
+        render_fps,
+        size,
+        limits,
+        held_out,
+        params,
+        quiet,
+        force,
+        as_json,
+        t0,
+        scheduler,
+    )
 
 
 def _check_length(name, t, start, frames):
@@ -157,8 +260,23 @@ def _check_length(name, t, start, frames):
     return s
 
 
-def _bvh_input(inp, output, frames, start, render, render_fps, size, limits, held_out, params, quiet, force,
-               as_json, t0, scheduler=None):
+def _bvh_input(
+    inp,
+    output,
+    frames,
+    start,
+    render,
+    render_fps,
+    size,
+    limits,
+    held_out,
+    params,
+    quiet,
+    force,
+    as_json,
+    t0,
+    scheduler=None,
+):
     from chaosynth.io.atomic import check_output
 
     if not inp.is_file():
@@ -194,9 +312,17 @@ def _bvh_input(inp, output, frames, start, render, render_fps, size, limits, hel
     info(f"{inp.name}: {t} frames at {fps:g} fps, {len(bvh.names)} joints, {bvh.motion.shape[1]} channels "
          f"(unit taken as {model.unit}); synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
     t_read = time.perf_counter()
-    motion, values, stats = _remote(scheduler, synthesize_bvh, model, frames, params=params, start=s, limits=limits,
-                                    model_options=MOCAP_MODEL_OPTIONS,
-                                    on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
+    motion, values, stats = _remote(
+        scheduler,
+        synthesize_bvh,
+        model,
+        frames,
+        params=params,
+        start=s,
+        limits=limits,
+        model_options=MOCAP_MODEL_OPTIONS,
+        on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)),
+    )
     t_synth = time.perf_counter()
     write_bvh_like(out, bvh, motion, keep=s + 1)
     written: dict[str, str | int] = {"bvh": str(out)}
@@ -205,12 +331,50 @@ def _bvh_input(inp, output, frames, start, render, render_fps, size, limits, hel
         written["render_frames"] = _render(render, skeleton, values, fps, render_fps, wh, quiet)
     t_write = time.perf_counter()
     source = model.values()
-    _report(inp, None, written, fps, stats, skeleton, source, values, s, frames, False, None, held_out, params,
-            MOCAP_DETREND, MOCAP_MODEL_OPTIONS, quiet, as_json, (t0, t_read, t_synth, t_write))
+    _report(
+        inp,
+        None,
+        written,
+        fps,
+        stats,
+        skeleton,
+        source,
+        values,
+        s,
+        frames,
+        False,
+        None,
+        held_out,
+        params,
+        MOCAP_DETREND,
+        MOCAP_MODEL_OPTIONS,
+        quiet,
+        as_json,
+        (t0, t_read, t_synth, t_write),
+    )
 
 
-def _report(inp, skel_path, written, fps, stats, skeleton, source, values, s, frames, clamped, limits_array, held_out,
-            params, detrend, model_options, quiet, as_json, times):
+def _report(
+    inp,
+    skel_path,
+    written,
+    fps,
+    stats,
+    skeleton,
+    source,
+    values,
+    s,
+    frames,
+    clamped,
+    limits_array,
+    held_out,
+    params,
+    detrend,
+    model_options,
+    quiet,
+    as_json,
+    times,
+):
     from chaosynth.mocap.quality import held_out_errors, long_synthesis_report
 
     t0, t_read, t_synth, t_write = times
@@ -264,8 +428,26 @@ def _remote(scheduler, fn, /, *args, **kwargs):
         close()
 
 
-def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, limits, held_out, params, quiet, force,
-         as_json, t0, scheduler=None):
+def _amc(
+    inp,
+    asf,
+    output,
+    frames,
+    start,
+    fps,
+    bvh,
+    render,
+    render_fps,
+    size,
+    limits,
+    held_out,
+    params,
+    quiet,
+    force,
+    as_json,
+    t0,
+    scheduler=None,
+):
     from chaosynth.io.atomic import check_output
     from chaosynth.io.paths import input_file
 
@@ -304,9 +486,17 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
     info(f"{inp.name}: {t} frames, {skeleton.n_channels} channels ({skel_path.name}); "
          f"synthesizing {frames - s - 1} frames", quiet)  # fmt: skip
     t_read = time.perf_counter()
-    values, stats = _remote(scheduler, synthesize_motion, motion, frames, params=params, start=s, limits=limits,
-                            model_options=MOCAP_MODEL_OPTIONS,
-                            on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)))
+    values, stats = _remote(
+        scheduler,
+        synthesize_motion,
+        motion,
+        frames,
+        params=params,
+        start=s,
+        limits=limits,
+        model_options=MOCAP_MODEL_OPTIONS,
+        on_stage=None if scheduler else (lambda label: info(f"  {label}...", quiet)),
+    )
     t_synth = time.perf_counter()
     result = motion.with_values(values, keep=s + 1)
     write_amc(out, result)
@@ -324,8 +514,27 @@ def _amc(inp, asf, output, frames, start, fps, bvh, render, render_fps, size, li
     from chaosynth.mocap.pipeline import observed_limits
 
     lim = observed_limits(skeleton, motion.values) if limits == "observed" else None
-    _report(inp, skel_path, written, fps, stats, skeleton, motion.values, values, s, frames, limits == "asf", lim,
-            held_out, params, MOCAP_DETREND, MOCAP_MODEL_OPTIONS, quiet, as_json, (t0, t_read, t_synth, t_write))
+    _report(
+        inp,
+        skel_path,
+        written,
+        fps,
+        stats,
+        skeleton,
+        motion.values,
+        values,
+        s,
+        frames,
+        limits == "asf",
+        lim,
+        held_out,
+        params,
+        MOCAP_DETREND,
+        MOCAP_MODEL_OPTIONS,
+        quiet,
+        as_json,
+        (t0, t_read, t_synth, t_write),
+    )
 
 
 def _render(path, skeleton, values, fps, render_fps, size, quiet) -> int:
@@ -396,5 +605,7 @@ def _positions(inp, output, frames, start, reference_joint, params, quiet, force
     if as_json:
         emit_json(_plain(summary))
     else:
-        info(f"wrote {out}: {frames} frames ({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s",
-             quiet)
+        info(
+            f"wrote {out}: {frames} frames ({stats['frames_synthesised']} new) in {summary['timing']['total']:.1f} s",
+            quiet,
+        )

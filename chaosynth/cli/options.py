@@ -43,6 +43,7 @@ MAX_FPS = 1000.0  # frame rates above this are not a video's (and 1e30 overflows
 FPS = FiniteFloat(min=0, min_open=True, max=MAX_FPS)
 MAX_FRAMES_FACTOR = 10000.0  # batch --frames-factor: a 10 s clip becomes 28 hours
 
+
 def _cap_jobs(_ctx, _param, value):
     """--jobs above the core count is capped (more processes than cores only add overhead)."""
     if value is None:
@@ -73,15 +74,24 @@ MODEL_DEFAULTS = presets.MODEL_DEFAULTS
 def texture_grid_options(f):
     """Patch grid, workers and colour options shared by ``texture`` and ``batch``."""
     opts = [
-        click.option("--patch", type=click.IntRange(min=2), default=None,
-                     help="Patch size in pixels (default: from the clip's spatial correlation length for "
-                          "--method coherent, 25 for kernel)."),
-        click.option("--overlap", type=click.IntRange(min=0), default=None,
-                     help="Overlap of neighbouring patches (default: 3/8 of the patch for coherent, 10 for kernel; "
-                          "0 = the paper's tiling)."),
+        click.option(
+            "--patch",
+            type=click.IntRange(min=2),
+            default=None,
+            help="Patch size in pixels (default: from the clip's spatial correlation length for "
+            "--method coherent, 25 for kernel).",
+        ),
+        click.option(
+            "--overlap",
+            type=click.IntRange(min=0),
+            default=None,
+            help="Overlap of neighbouring patches (default: 3/8 of the patch for coherent, 10 for kernel; "
+            "0 = the paper's tiling).",
+        ),
         jobs_option(),
-        click.option("--scheduler", default=None,
-                     help="dask.distributed scheduler address, or 'local' for a LocalCluster."),
+        click.option(
+            "--scheduler", default=None, help="dask.distributed scheduler address, or 'local' for a LocalCluster."
+        ),
         click.option("--gray", is_flag=True, help="Convert colour input to grey."),
     ]
     for opt in reversed(opts):
@@ -100,31 +110,80 @@ def model_options(f=None, **defaults):
 
     def deco(fn):
         opts = [
-            click.option("--method", default=d["method"], show_default=True,
-                         help="texture: coherent (patches show source moments chosen by the chaotic model; the "
-                              "default) or kernel (the paper's per-patch forecast); or a baseline: lds, lds-stable, "
-                              "lds-noisefree, pca-ar, loop, last, video-texture."),
-            click.option("--neighbours", "-k", type=click.IntRange(min=1), default=d["neighbours"], show_default=True,
-                         help="N_n, neighbours per prediction."),
-            click.option("--bandwidth", "bandwidth", type=FiniteFloat(min=0, min_open=True), default=d["bandwidth"],
-                         show_default=True,
-                         help="Kernel bandwidth in units of the attractor's nearest-neighbour spacing (paper: 0.5)."),
-            click.option("--kernel", type=click.Choice(["gaussian", "epanechnikov"]), default=d["kernel"], show_default=True),
-            click.option("--univariate", is_flag=True, default=d["univariate"],
-                         help="Embed each channel alone (the paper's comparison)."),
-            click.option("--lag", default=d["lag"], help="Delay: one value or a comma list per channel (default: mutual information)."),
-            click.option("--dim", default=d["dim"], help="Dimension: one value or a comma list (default: false nearest neighbours)."),
+            click.option(
+                "--method",
+                default=d["method"],
+                show_default=True,
+                help="texture: coherent (patches show source moments chosen by the chaotic model; the "
+                "default) or kernel (the paper's per-patch forecast); or a baseline: lds, lds-stable, "
+                "lds-noisefree, pca-ar, loop, last, video-texture.",
+            ),
+            click.option(
+                "--neighbours",
+                "-k",
+                type=click.IntRange(min=1),
+                default=d["neighbours"],
+                show_default=True,
+                help="N_n, neighbours per prediction.",
+            ),
+            click.option(
+                "--bandwidth",
+                "bandwidth",
+                type=FiniteFloat(min=0, min_open=True),
+                default=d["bandwidth"],
+                show_default=True,
+                help="Kernel bandwidth in units of the attractor's nearest-neighbour spacing (paper: 0.5).",
+            ),
+            click.option(
+                "--kernel", type=click.Choice(["gaussian", "epanechnikov"]), default=d["kernel"], show_default=True
+            ),
+            click.option(
+                "--univariate",
+                is_flag=True,
+                default=d["univariate"],
+                help="Embed each channel alone (the paper's comparison).",
+            ),
+            click.option(
+                "--lag",
+                default=d["lag"],
+                help="Delay: one value or a comma list per channel (default: mutual information).",
+            ),
+            click.option(
+                "--dim",
+                default=d["dim"],
+                help="Dimension: one value or a comma list (default: false nearest neighbours).",
+            ),
             click.option("--dim-method", type=click.Choice(["fnn", "cao"]), default=d["dim_method"], show_default=True),
-            click.option("--pull", type=FiniteFloat(0, 1), default=d["pull"], show_default=True,
-                         help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor."),
-            click.option("--local-linear/--no-local-linear", default=d["local_linear"], show_default=True,
-                         help="Local linear correction of the kernel average (beyond the paper)."),
-            click.option("--consistent/--free-rows", "consistent", default=d["consistent"], show_default=True,
-                         help="Rebuild each predicted row from known samples (consistent delays), or iterate the "
-                              "full predicted row as the paper does."),
-            click.option("--auto", is_flag=True, default=d["auto"],
-                         help="Choose neighbours and bandwidth by leave-one-out one-step error."),
-            click.option("--seed", type=int, default=d["seed"], show_default=True, help="Seed of stochastic baselines."),
+            click.option(
+                "--pull",
+                type=FiniteFloat(0, 1),
+                default=d["pull"],
+                show_default=True,
+                help="1 = paper update z+sum w(y'-y); <1 draws the state back onto the attractor.",
+            ),
+            click.option(
+                "--local-linear/--no-local-linear",
+                default=d["local_linear"],
+                show_default=True,
+                help="Local linear correction of the kernel average (beyond the paper).",
+            ),
+            click.option(
+                "--consistent/--free-rows",
+                "consistent",
+                default=d["consistent"],
+                show_default=True,
+                help="Rebuild each predicted row from known samples (consistent delays), or iterate the "
+                "full predicted row as the paper does.",
+            ),
+            click.option(
+                "--auto",
+                is_flag=True,
+                default=d["auto"],
+                help="Choose neighbours and bandwidth by leave-one-out one-step error.",
+            ),
+            click.option(
+                "--seed", type=int, default=d["seed"], show_default=True, help="Seed of stochastic baselines."
+            ),
         ]
         for opt in reversed(opts):
             fn = opt(fn)

@@ -44,7 +44,9 @@ def _given(name: str) -> bool:
 @click.command("series")
 @click.argument("input", type=click.Path(dir_okay=False))
 @click.option("--steps", "-n", type=click.IntRange(min=1), required=True, help="New samples to forecast.")
-@click.option("-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows.")
+@click.option(
+    "-o", "--output", type=click.Path(dir_okay=False), required=True, help="CSV or NPY: input rows, then the new rows."
+)
 @model_options(**presets.command_defaults("series"))
 @select_option
 @tune_kh_option
@@ -63,12 +65,17 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     if out.suffix.lower() not in (".csv", ".npy", ".txt"):
         raise InputError(f"output {out}: use a .csv, .npy or .txt extension")
     s, constant = load_for_model(input)
-    select = resolve_select(select, fixed=params.lags is not None or params.dims is not None,
-                            n_samples=s.values.shape[0], kernel=params.method == "kernel")
+    select = resolve_select(
+        select,
+        fixed=params.lags is not None or params.dims is not None,
+        n_samples=s.values.shape[0],
+        kernel=params.method == "kernel",
+    )
     from chaosynth.resources import check_motion_memory
 
-    check_motion_memory(s.values.shape[0], s.values.shape[1], steps, option=f"--steps {steps}",
-                        auto=params.auto, unit="rows")
+    check_motion_memory(
+        s.values.shape[0], s.values.shape[1], steps, option=f"--steps {steps}", auto=params.auto, unit="rows"
+    )
     for name in constant:
         info(f"note: channel {name} is constant; it is carried unchanged", quiet)
     if select == "skill" and params.method != "kernel":
@@ -76,18 +83,27 @@ def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
     if select == "skill" and (params.lags is not None or params.dims is not None):
         raise InputError("--select skill chooses the lag and dimension: do not also give --lag or --dim")
     tune_kh = tune_kh and not (_given("neighbours") or _given("bandwidth"))
-    result = forecast_series(s.values, steps, params=params, select=select, tune_kh=tune_kh, names=s.names,
-                             on_stage=lambda m: info(m, quiet))
+    result = forecast_series(
+        s.values, steps, params=params, select=select, tune_kh=tune_kh, names=s.names, on_stage=lambda m: info(m, quiet)
+    )
     write_series(out, np.vstack([s.values, result.values]), s.names, header=s.has_header)
     head = {k: result.summary[k] for k in ("rows_in", "steps", "method")}
-    summary = {"input": str(input), "output": str(out), **head, "seconds": round(time.perf_counter() - t0, 3),
-               **{k: v for k, v in result.summary.items() if k not in head}}
+    summary = {
+        "input": str(input),
+        "output": str(out),
+        **head,
+        "seconds": round(time.perf_counter() - t0, 3),
+        **{k: v for k, v in result.summary.items() if k not in head},
+    }
     fitted = result.fitted
     if fitted.selection is not None:
         info(selection_line(fitted.selection), quiet)
     if "span_capped_channels" in summary:
-        info(f"note: embedding span capped at {fitted.cap.max_span} samples for {fitted.cap.n_capped} channel(s) "
-             "(input is short)", quiet)
+        info(
+            f"note: embedding span capped at {fitted.cap.max_span} samples for {fitted.cap.n_capped} channel(s) "
+            "(input is short)",
+            quiet,
+        )
     if as_json:
         emit_json(summary)
     else:

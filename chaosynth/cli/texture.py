@@ -36,23 +36,51 @@ def default_output(inp: Path) -> Path:
 
 @click.command("texture")
 @click.argument("input", type=click.Path())
-@click.option("-o", "--output", type=click.Path(), default=None,
-              help="Output video (.avi/.mkv lossless FFV1, .mp4 H.264, .gif) or a folder of PNGs. "
-                   "Default: <stem>.synth.<ext> next to INPUT.")
+@click.option(
+    "-o",
+    "--output",
+    type=click.Path(),
+    default=None,
+    help="Output video (.avi/.mkv lossless FFV1, .mp4 H.264, .gif) or a folder of PNGs. "
+    "Default: <stem>.synth.<ext> next to INPUT.",
+)
 @click.option("--frames", "-n", type=click.IntRange(min=1), required=True, help="Total length of the output in frames.")
 @texture_grid_options
 @click.option("--fps", type=FPS, default=None, help="Output frame rate (default: the input's).")
-@click.option("--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last).")
-@click.option("--input-frames", type=click.IntRange(min=1), default=None,
-              help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).")
+@click.option(
+    "--start", type=click.IntRange(min=0), default=None, help="Frame the synthesis continues from (default: the last)."
+)
+@click.option(
+    "--input-frames",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Use only the first N frames of INPUT (e.g. to leave out an ending that is not texture).",
+)
 @click.option("--continuation-only", is_flag=True, help="Write only the new frames.")
 @click.option("--crf", type=click.IntRange(0, 51), default=18, show_default=True, help="H.264 quality for .mp4 output.")
 @model_options(**presets.command_defaults("texture"))
 @quiet_option
 @force_option
 @json_option
-def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, start, input_frames, continuation_only,
-            crf, quiet, force, as_json, **kw):
+def command(
+    input,
+    output,
+    frames,
+    patch,
+    overlap,
+    jobs,
+    scheduler,
+    gray,
+    fps,
+    start,
+    input_frames,
+    continuation_only,
+    crf,
+    quiet,
+    force,
+    as_json,
+    **kw,
+):
     """Extend the dynamic texture INPUT to FRAMES frames.
 
     The output starts with the input clip unchanged and continues it from its
@@ -81,23 +109,33 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     if s >= t:
         raise InputError(f"--start {s} is beyond the last frame ({t - 1}) of {inp.name}")
     if frames < s + 1:
-        raise InputError(
-            f"--frames {frames} is shorter than the {s + 1} input frames kept; ask for at least {s + 1}"
-        )
+        raise InputError(f"--frames {frames} is shorter than the {s + 1} input frames kept; ask for at least {s + 1}")
     n_new = frames - (s + 1)
     from chaosynth.resources import check_texture_memory
 
-    check_texture_memory(clip.frames.shape, n_new, patch=patch, jobs=jobs, method=params.method,
-                         option=f"--frames {frames}")
-    info(f"{inp.name}: {t} frames {clip.width}x{clip.height}x{clip.channels} at {clip.fps:g} fps; "
-         f"synthesizing {n_new} frames", quiet)
+    check_texture_memory(
+        clip.frames.shape, n_new, patch=patch, jobs=jobs, method=params.method, option=f"--frames {frames}"
+    )
+    info(
+        f"{inp.name}: {t} frames {clip.width}x{clip.height}x{clip.channels} at {clip.fps:g} fps; "
+        f"synthesizing {n_new} frames",
+        quiet,
+    )
     t_read = time.perf_counter()
     executor, close = make_executor(jobs, scheduler)
     bar = Progress("frames" if params.method == "coherent" else "patches", quiet)
     try:
-        new, stats = synthesize_texture(clip.frames, n_new, params=params, patch=patch, overlap=overlap, start=s,
-                                        executor=executor, on_progress=bar,
-                                        on_stage=lambda m: info(m, quiet))
+        new, stats = synthesize_texture(
+            clip.frames,
+            n_new,
+            params=params,
+            patch=patch,
+            overlap=overlap,
+            start=s,
+            executor=executor,
+            on_progress=bar,
+            on_stage=lambda m: info(m, quiet),
+        )
     finally:
         bar.close()
         close()
@@ -113,11 +151,21 @@ def command(input, output, frames, patch, overlap, jobs, scheduler, gray, fps, s
     t_end = time.perf_counter()
     stats.pop("border_lines", None)
     summary = {
-        "input": str(inp), "output": str(out), "input_frames": t, "output_frames": (0 if continuation_only else s + 1) + n_new,
-        "synthesized_frames": n_new, "start": s, "size": [clip.height, clip.width, clip.channels], "fps": rate,
+        "input": str(inp),
+        "output": str(out),
+        "input_frames": t,
+        "output_frames": (0 if continuation_only else s + 1) + n_new,
+        "synthesized_frames": n_new,
+        "start": s,
+        "size": [clip.height, clip.width, clip.channels],
+        "fps": rate,
         **stats,
-        "timing": {"read": round(t_read - t_start, 3), "synthesize": round(t_synth - t_read, 3),
-                   "write": round(t_end - t_synth, 3), "total": round(t_end - t_start, 3)},
+        "timing": {
+            "read": round(t_read - t_start, 3),
+            "synthesize": round(t_synth - t_read, 3),
+            "write": round(t_end - t_synth, 3),
+            "total": round(t_end - t_start, 3),
+        },
     }
     if as_json:
         emit_json(summary)

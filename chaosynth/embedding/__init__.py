@@ -7,9 +7,21 @@ from chaosynth.embedding.mutual_info import choose_lag, delayed_mutual_informati
 from chaosynth.embedding.skill import SELECT_METHODS, SkillSelection, select_by_skill
 
 __all__ = [
-    "CapReport", "DelayLayout", "cap_layout", "embed", "reconstruct", "state_at",
-    "EmbeddingEstimate", "estimate_embedding",
-    "cao_curves", "choose_dim_cao", "choose_dim_fnn", "false_nearest_neighbours",
-    "choose_lag", "delayed_mutual_information",
-    "SELECT_METHODS", "SkillSelection", "select_by_skill",
+    "CapReport",
+    "DelayLayout",
+    "cap_layout",
+    "embed",
+    "reconstruct",
+    "state_at",
+    "EmbeddingEstimate",
+    "estimate_embedding",
+    "cao_curves",
+    "choose_dim_cao",
+    "choose_dim_fnn",
+    "false_nearest_neighbours",
+    "choose_lag",
+    "delayed_mutual_information",
+    "SELECT_METHODS",
+    "SkillSelection",
+    "select_by_skill",
 ]

@@ -102,8 +102,9 @@ class CapReport:
     original_span: int
 
 
-def cap_layout(layout: DelayLayout, n_samples: int, *, min_rows: int | None = None,
-               max_span_fraction: float = 0.34) -> tuple[DelayLayout, CapReport]:
+def cap_layout(
+    layout: DelayLayout, n_samples: int, *, min_rows: int | None = None, max_span_fraction: float = 0.34
+) -> tuple[DelayLayout, CapReport]:
     """Shorten spans so that enough rows remain for a short input.
 
     The span S is capped at ``floor(max_span_fraction * T)`` (and so that at
@@ -170,8 +171,9 @@ def state_at(history: np.ndarray, t: int, layout: DelayLayout) -> np.ndarray:
     return row
 
 
-def reconstruct(rows: np.ndarray, layout: DelayLayout, *, head: np.ndarray | None = None,
-                mode: str = "newest") -> np.ndarray:
+def reconstruct(
+    rows: np.ndarray, layout: DelayLayout, *, head: np.ndarray | None = None, mode: str = "newest"
+) -> np.ndarray:
     """Series back from delay rows (paper section 2.3).
 
     Parameters

@@ -163,7 +163,11 @@ def estimate_embedding(
         md = max(1, min(max_dim, (t - 3) // max(int(lag_arr.min()), 1)))
         if dim_method == "fnn":
             curve = false_nearest_neighbours(
-                series, lag_arr, md, theiler=theiler, stop_below=None if keep_curves else fnn_threshold,
+                series,
+                lag_arr,
+                md,
+                theiler=theiler,
+                stop_below=None if keep_curves else fnn_threshold,
                 max_ref=fnn_max_ref,
             )
             dc = choose_dim_fnn(curve, threshold=fnn_threshold, constant=const)

@@ -56,8 +56,9 @@ class DimensionCurves:
     e2: np.ndarray | None = None
 
 
-def _check(x: ArrayLike, lags: ArrayLike, max_dim: int,
-           theiler: ArrayLike | None) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
+def _check(
+    x: ArrayLike, lags: ArrayLike, max_dim: int, theiler: ArrayLike | None
+) -> tuple[np.ndarray, np.ndarray, int, np.ndarray]:
     x = np.asarray(x, dtype=np.float64)
     if x.ndim == 1:
         x = x[None, :]
@@ -89,8 +90,17 @@ def _new_delta(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.nd
     return delta
 
 
-def _fnn_fraction(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray, dist: np.ndarray,
-                  scale: np.ndarray, rtol: float, atol: float) -> np.ndarray:
+def _fnn_fraction(
+    x: np.ndarray,
+    lag: int,
+    d: int,
+    pts: int | np.ndarray,
+    nn: np.ndarray,
+    dist: np.ndarray,
+    scale: np.ndarray,
+    rtol: float,
+    atol: float,
+) -> np.ndarray:
     """FNN fraction at dimension d for reference points ``pts``; ``dist`` squared distances in d dims."""
     delta = _new_delta(x, lag, d, pts, nn)
     r2 = dist  # squared distance in d dims
@@ -102,8 +112,9 @@ def _fnn_fraction(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np
     return frac
 
 
-def _cao_terms(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray,
-               dist: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _cao_terms(
+    x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.ndarray, dist: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Cao's E(d) and E*(d) for reference points ``pts``; ``dist`` max-norm distances in d dims."""
     delta = _new_delta(x, lag, d, pts, nn)
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -115,8 +126,17 @@ def _cao_terms(x: np.ndarray, lag: int, d: int, pts: int | np.ndarray, nn: np.nd
     return e, estar
 
 
-def _sweep_dense(x: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float, atol: float,
-                 stop_below: float | None, max_ref: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _sweep_dense(
+    x: np.ndarray,
+    lag: int,
+    max_dim: int,
+    theiler: int,
+    norm: str,
+    rtol: float,
+    atol: float,
+    stop_below: float | None,
+    max_ref: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     """Incremental all-pairs sweep for a block of series sharing ``lag``.
 
     The d-dimensional distance is ``D_d[i, j] = D_{d-1}[i, j] + (x_{i+(d-1) tau} -
@@ -198,9 +218,20 @@ def _sweep_dense(x: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str,
     return out_a, out_b
 
 
-def _sweep_full(x: np.ndarray, xf: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float,
-                atol: float, stop_below: float | None, scale: np.ndarray, out_a: np.ndarray,
-                out_b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _sweep_full(
+    x: np.ndarray,
+    xf: np.ndarray,
+    lag: int,
+    max_dim: int,
+    theiler: int,
+    norm: str,
+    rtol: float,
+    atol: float,
+    stop_below: float | None,
+    scale: np.ndarray,
+    out_a: np.ndarray,
+    out_b: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
     """:func:`_sweep_dense` when every point is a reference, on flat shifted tables.
 
     The pair terms ``e[i, j]`` of all T samples are stored row-major with row
@@ -280,14 +311,25 @@ def _sweep_full(x: np.ndarray, xf: np.ndarray, lag: int, max_dim: int, theiler: 
 TREE_MAX_REF = 100_000
 
 
-def _sweep_tree(x1: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str, rtol: float, atol: float,
-                stop_below: float | None, workers: int = 1) -> tuple[np.ndarray, np.ndarray]:
+def _sweep_tree(
+    x1: np.ndarray,
+    lag: int,
+    max_dim: int,
+    theiler: int,
+    norm: str,
+    rtol: float,
+    atol: float,
+    stop_below: float | None,
+    workers: int = 1,
+) -> tuple[np.ndarray, np.ndarray]:
     """kd-tree sweep for one long series."""
     from scipy.spatial import cKDTree  # imported here: 0.3 s of start-up for every other caller
+
     t = x1.size
     top = max(t - max_dim * lag, 2)
-    ref_all = (np.unique(np.linspace(0, top - 1, TREE_MAX_REF).round().astype(np.int64))
-               if t - lag > TREE_MAX_REF else None)
+    ref_all = (
+        np.unique(np.linspace(0, top - 1, TREE_MAX_REF).round().astype(np.int64)) if t - lag > TREE_MAX_REF else None
+    )
     out_a = np.full(max_dim, np.nan)
     out_b = np.full(max_dim, np.nan)
     scale = np.array([x1.std()])
@@ -338,9 +380,18 @@ def _sweep_tree(x1: np.ndarray, lag: int, max_dim: int, theiler: int, norm: str,
     return out_a, out_b
 
 
-def _run(x: ArrayLike, lags: ArrayLike, max_dim: int, theiler: ArrayLike | None, norm: str, rtol: float,
-         atol: float, stop_below: float | None, dense_limit: int,
-         max_ref: int | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _run(
+    x: ArrayLike,
+    lags: ArrayLike,
+    max_dim: int,
+    theiler: ArrayLike | None,
+    norm: str,
+    rtol: float,
+    atol: float,
+    stop_below: float | None,
+    dense_limit: int,
+    max_ref: int | None = None,
+) -> tuple[np.ndarray, np.ndarray]:
     x, lags, max_dim, th = _check(x, lags, max_dim, theiler)
     n, t = x.shape
     out_a = np.full((n, max_dim), np.nan)
@@ -416,8 +467,9 @@ def false_nearest_neighbours(
     return frac
 
 
-def cao_curves(x: ArrayLike, lags: ArrayLike, max_dim: int = 10, *, theiler: ArrayLike | None = None,
-               dense_limit: int = 1500) -> tuple[np.ndarray, np.ndarray]:
+def cao_curves(
+    x: ArrayLike, lags: ArrayLike, max_dim: int = 10, *, theiler: ArrayLike | None = None, dense_limit: int = 1500
+) -> tuple[np.ndarray, np.ndarray]:
     """Cao's E1(d) and E2(d) for d = 1..max_dim - 1 (max norm).
 
     Returns
@@ -441,8 +493,13 @@ class DimChoice:
     rules: np.ndarray
 
 
-def _choose(curve: np.ndarray, accept: np.ndarray, best: Callable[..., np.ndarray], names: tuple[str, str],
-            constant: ArrayLike | None) -> DimChoice:
+def _choose(
+    curve: np.ndarray,
+    accept: np.ndarray,
+    best: Callable[..., np.ndarray],
+    names: tuple[str, str],
+    constant: ArrayLike | None,
+) -> DimChoice:
     """First accepted d per series, else the best d by ``best``; too-short / constant rules."""
     n = curve.shape[0]
     dims = np.ones(n, dtype=np.int64)

@@ -102,10 +102,17 @@ class SkillSelection:
         """JSON-ready description: both choices and their scores."""
         return {
             "method": "skill",
-            "horizon": self.horizon, "origins": self.n_origins, "validation_samples": self.n_validation,
+            "horizon": self.horizon,
+            "origins": self.n_origins,
+            "validation_samples": self.n_validation,
             "mi_fnn": {"lags": self.base.lags.tolist(), "dims": self.base.dims.tolist(), "score": self.base_score},
-            "skill": {"lags": self.estimate.lags.tolist(), "dims": self.estimate.dims.tolist(),
-                      "neighbours": self.neighbours, "bandwidth": self.bandwidth, "score": self.score},
+            "skill": {
+                "lags": self.estimate.lags.tolist(),
+                "dims": self.estimate.dims.tolist(),
+                "neighbours": self.neighbours,
+                "bandwidth": self.bandwidth,
+                "score": self.score,
+            },
             "candidates": len(self.table),
         }
 
@@ -125,8 +132,9 @@ def default_horizon(base: EmbeddingEstimate) -> int:
     return int(np.clip(window, 10, 50))
 
 
-def _candidates(base: EmbeddingEstimate, lag_factors: Sequence[float], dim_offsets: Sequence[int],
-                max_dim: int) -> list[tuple[tuple[int, ...], tuple[int, ...]]]:
+def _candidates(
+    base: EmbeddingEstimate, lag_factors: Sequence[float], dim_offsets: Sequence[int], max_dim: int
+) -> list[tuple[tuple[int, ...], tuple[int, ...]]]:
     active = ~base.constant
     seen: set[tuple[tuple[int, ...], tuple[int, ...]]] = set()
     out = []
@@ -147,7 +155,9 @@ class HistoryForecaster(Protocol):
     def forecast_from(self, history: np.ndarray, steps: int) -> np.ndarray: ...
 
 
-def forecast_score(model: HistoryForecaster, x: np.ndarray, origins: np.ndarray, horizon: int, sd: np.ndarray, active: np.ndarray) -> float:
+def forecast_score(
+    model: HistoryForecaster, x: np.ndarray, origins: np.ndarray, horizon: int, sd: np.ndarray, active: np.ndarray
+) -> float:
     """Normalised RMS error of iterated forecasts of ``horizon`` steps from each origin."""
     sq = np.zeros(horizon)
     for o in origins:
@@ -228,8 +238,13 @@ def select_by_skill(
     opts = dict(model_options or {})
     for key in ("lags", "dims", "estimate"):
         opts.pop(key, None)
-    base = estimate if estimate is not None else estimate_embedding(
-        x, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, fnn_threshold=fnn_threshold, keep_curves=False)
+    base = (
+        estimate
+        if estimate is not None
+        else estimate_embedding(
+            x, max_lag=max_lag, max_dim=max_dim, dim_method=dim_method, fnn_threshold=fnn_threshold, keep_curves=False
+        )
+    )
     active = ~base.constant
     if t > SKILL_MAX_SAMPLES:
         x = x[-SKILL_MAX_SAMPLES:]
@@ -277,7 +292,14 @@ def select_by_skill(
     dim_rules = np.where(dims != base.dims, "skill", base.dim_rules).astype(str)
     chosen = replace(base, lags=lags, dims=dims, lag_rules=lag_rules, dim_rules=dim_rules)
     return SkillSelection(
-        base=base, estimate=chosen, base_score=float(base_score), score=float(best.score),
-        neighbours=int(best.neighbours), bandwidth=float(best.bandwidth), horizon=int(h),
-        n_origins=int(origins.size), n_validation=int(n_val), table=tuple(table),
+        base=base,
+        estimate=chosen,
+        base_score=float(base_score),
+        score=float(best.score),
+        neighbours=int(best.neighbours),
+        bandwidth=float(best.bandwidth),
+        horizon=int(h),
+        n_origins=int(origins.size),
+        n_validation=int(n_val),
+        table=tuple(table),
     )

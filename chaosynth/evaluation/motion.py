@@ -55,7 +55,6 @@ def _encoded_video(series: np.ndarray, ref: np.ndarray) -> np.ndarray:
     return ((series - ref.mean(axis=0)) / sd)[:, None, :, None]
 
 
-
 def evaluate_motion(
     skeleton,
     values: np.ndarray,
@@ -115,8 +114,16 @@ def evaluate_motion(
     opts = dict(synth_options or {})
     if "fps" in inspect.signature(synthesize_motion).parameters:
         opts.setdefault("fps", float(fps))
-    pl = plan("mocap", len(v), methods, train_fraction=train_fraction, length=length, horizons=HORIZONS,
-              min_train=MIN_TRAIN, long_margin=LONG_MARGIN)
+    pl = plan(
+        "mocap",
+        len(v),
+        methods,
+        train_fraction=train_fraction,
+        length=length,
+        horizons=HORIZONS,
+        min_train=MIN_TRAIN,
+        long_margin=LONG_MARGIN,
+    )
     t, n_train, n_long, s0, horizons, summary = pl.n_frames, pl.n_train, pl.n_long, pl.s0, pl.horizons, pl.summary
     summary["fps"] = float(fps)
     summary["channels"] = int(v.shape[1])
@@ -162,5 +169,12 @@ def evaluate_motion(
         return {k: float(e.mean()) for k, e in err.items()}, pred
 
     ev = Evaluation("mocap", summary, v, truth, skeleton=skeleton, fps=float(fps))
-    return run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample, on_progress=on_progress,
-                         keep_outputs=keep_outputs)
+    return run_protocols(
+        ev,
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+        on_progress=on_progress,
+        keep_outputs=keep_outputs,
+    )

@@ -257,8 +257,17 @@ class Plan:
     summary: dict
 
 
-def plan(kind: str, n_frames: int, methods: Mapping[str, PredictParams], *, train_fraction: float, length: float,
-         horizons, min_train: int, long_margin: int = 2) -> Plan:
+def plan(
+    kind: str,
+    n_frames: int,
+    methods: Mapping[str, PredictParams],
+    *,
+    train_fraction: float,
+    length: float,
+    horizons,
+    min_train: int,
+    long_margin: int = 2,
+) -> Plan:
     """Check the methods, the split and the length; the summary skeleton.
 
     Parameters

@@ -80,8 +80,9 @@ def evaluate_series(
         x = x[:, None]
     if x.ndim != 2:
         raise ParameterError(f"values: expected shape (T, C), got {x.shape}")
-    pl = plan("series", len(x), methods, train_fraction=train_fraction, length=length, horizons=HORIZONS,
-              min_train=MIN_TRAIN)
+    pl = plan(
+        "series", len(x), methods, train_fraction=train_fraction, length=length, horizons=HORIZONS, min_train=MIN_TRAIN
+    )
     t, n_train, n_long, s0, horizons, summary = pl.n_frames, pl.n_train, pl.n_long, pl.s0, pl.horizons, pl.summary
     summary["channels"] = int(x.shape[1])
     truth = x[n_train:]
@@ -113,5 +114,12 @@ def evaluate_series(
         return {"mse": m, "nrmse": _ratio(math.sqrt(m), sigma)}, pred
 
     ev = Evaluation("series", summary, x, truth)
-    return run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample, on_progress=on_progress,
-                         keep_outputs=keep_outputs)
+    return run_protocols(
+        ev,
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+        on_progress=on_progress,
+        keep_outputs=keep_outputs,
+    )

@@ -70,8 +70,9 @@ def _columns(kind: str) -> list[Column]:
         cols += [(H, f"pos@{h}", _cell("heldout", "position_cm", h, spec=".2f")) for h in ("10", "60", "all")]
         cols += [(H, "valid", _cell("heldout", "valid_time", spec="d"))]
     else:
-        cols = [(H, f"NRMSE@{h}", _cell("heldout", "nrmse", h, spec=".3f"))
-                for h in ("1", "10", "25", "50", "100", "all")]
+        cols = [
+            (H, f"NRMSE@{h}", _cell("heldout", "nrmse", h, spec=".3f")) for h in ("1", "10", "25", "50", "100", "all")
+        ]
         cols += [(H, "valid", _cell("heldout", "valid_time", spec="d"))]
 
     def std_range(e: Entry) -> str:
@@ -79,10 +80,12 @@ def _columns(kind: str) -> list[Column]:
         return "-" if lo is None else f"{lo:.2f}-{hi:.2f}"
 
     if kind == "mocap":
+
         def rel(key: str, src: str) -> Getter:
             def get(e: Entry) -> str:
                 a, b = _g(e["long"], key), _g(e["long"], src)
                 return "-" if a is None or b is None else _fmt(_ratio(a, b), ".2f")
+
             return get
 
         cols += [
@@ -103,6 +106,7 @@ def _columns(kind: str) -> list[Column]:
         (L, "sat%", _cell("long", "saturation_excess", spec="+.1f", percent=True)),
     ]
     if kind == "video":
+
         def worst_first(e: Entry) -> str:
             g = _g(e["long"], "grain_first")
             g = [x for x in g if x is not None] if g else []

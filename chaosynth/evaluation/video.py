@@ -42,8 +42,9 @@ MIN_TRAIN = TEXTURE_MIN_FRAMES
 APPEARANCE_MIN_SIDE = 7
 
 
-def prepare_frames(frames: np.ndarray, *, crop=None, downscale: int = 1, max_frames: int | None = None,
-                   gray: bool = False) -> tuple[np.ndarray, list[str]]:
+def prepare_frames(
+    frames: np.ndarray, *, crop=None, downscale: int = 1, max_frames: int | None = None, gray: bool = False
+) -> tuple[np.ndarray, list[str]]:
     """Crop, block-average and shorten a clip before evaluation; says what it did.
 
     Parameters
@@ -84,9 +85,7 @@ def prepare_frames(frames: np.ndarray, *, crop=None, downscale: int = 1, max_fra
         except (TypeError, ValueError):
             raise ParameterError(f"crop: expected ROW,COL,HEIGHT,WIDTH, got {crop!r}") from None
         if r < 0 or col < 0 or hh < 1 or ww < 1 or r + hh > h or col + ww > w:
-            raise ParameterError(
-                f"crop {r},{col},{hh},{ww}: the window must lie inside the {h}x{w} (HxW) frame"
-            )
+            raise ParameterError(f"crop {r},{col},{hh},{ww}: the window must lie inside the {h}x{w} (HxW) frame")
         frames = frames[:, r : r + hh, col : col + ww]
         notes.append(f"cropped to rows {r}..{r + hh - 1}, columns {col}..{col + ww - 1} ({hh}x{ww})")
     f = int(downscale)
@@ -101,7 +100,6 @@ def prepare_frames(frames: np.ndarray, *, crop=None, downscale: int = 1, max_fra
         frames = to_uint8(x)
         notes.append(f"downscaled {f}x by {f}x{f} block means to {hh // f}x{ww // f}")
     return np.ascontiguousarray(frames), notes
-
 
 
 def evaluate_video(
@@ -169,8 +167,15 @@ def evaluate_video(
 
     if frames.ndim != 4 or frames.dtype != np.uint8:
         raise ParameterError(f"frames: expected uint8 (T, H, W, C), got {frames.dtype} {frames.shape}")
-    pl = plan("video", len(frames), methods, train_fraction=train_fraction, length=length, horizons=HORIZONS,
-              min_train=MIN_TRAIN)
+    pl = plan(
+        "video",
+        len(frames),
+        methods,
+        train_fraction=train_fraction,
+        length=length,
+        horizons=HORIZONS,
+        min_train=MIN_TRAIN,
+    )
     t, h, w, c = frames.shape
     n_train, n_long, s0, horizons, summary = pl.n_train, pl.n_long, pl.s0, pl.horizons, pl.summary
     summary["size"] = [int(h), int(w), int(c)]
@@ -183,8 +188,9 @@ def evaluate_video(
     truth = frames[n_train:]
 
     def synth(source, n_new, p, stage, **kw):
-        new, _ = synthesize_texture(source, n_new, params=p, patch=patch, overlap=overlap, executor=executor,
-                                    on_progress=stage, **kw)
+        new, _ = synthesize_texture(
+            source, n_new, params=p, patch=patch, overlap=overlap, executor=executor, on_progress=stage, **kw
+        )
         return new
 
     def heldout(p, stage):
@@ -207,5 +213,12 @@ def evaluate_video(
         return {"mse": m, "psnr": _psnr_from_mse(m, 255.0)}, new
 
     ev = Evaluation("video", summary, frames, truth)
-    return run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample, on_progress=on_progress,
-                         keep_outputs=keep_outputs)
+    return run_protocols(
+        ev,
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+        on_progress=on_progress,
+        keep_outputs=keep_outputs,
+    )

@@ -54,7 +54,6 @@ def _release_av_thread_state() -> None:
         pass
 
 
-
 def _is_gray_format(name: str | None) -> bool:
     if not name:
         return False
@@ -72,7 +71,6 @@ def _fps_of(stream) -> float:
             if np.isfinite(value) and 0 < value < 10_000:
                 return value
     return DEFAULT_FPS
-
 
 
 # --------------------------------------------------------------------------- decoding
@@ -217,7 +215,6 @@ class _AVSource:
                 )
 
 
-
 # --------------------------------------------------------------------------- encoding
 
 
@@ -276,4 +273,3 @@ class _AVBackend:
         except Exception:
             pass
         _release_av_thread_state()
-

@@ -79,8 +79,10 @@ def _write_marker(folder: Path) -> None:
     from chaosynth import __version__
 
     names = sorted(_entries(folder))
-    text = (f"{_MARKER_HEAD} chaosynth {__version__}. `--force` may replace this folder while it holds nothing but "
-            "the entries below.\n" + "".join(n + "\n" for n in names))
+    text = (
+        f"{_MARKER_HEAD} chaosynth {__version__}. `--force` may replace this folder while it holds nothing but "
+        "the entries below.\n" + "".join(n + "\n" for n in names)
+    )
     (folder / MARKER).write_text(text, encoding="utf-8")
 
 
@@ -98,8 +100,10 @@ def folder_problem(folder: Path) -> str | None:
             raise FileNotFoundError
         lines = marker.read_text(encoding="utf-8").splitlines()
     except (FileNotFoundError, NotADirectoryError, UnicodeDecodeError):
-        return (f"is a folder chaosynth did not write (no {MARKER} file in it); --force replaces only "
-                "chaosynth's own output folders: choose a new or empty folder")
+        return (
+            f"is a folder chaosynth did not write (no {MARKER} file in it); --force replaces only "
+            "chaosynth's own output folders: choose a new or empty folder"
+        )
     except OSError as exc:
         return f"cannot be inspected ({exc.strerror or exc})"
     if not lines or not lines[0].startswith(_MARKER_HEAD):
@@ -107,8 +111,10 @@ def folder_problem(folder: Path) -> str | None:
     extra = sorted(_entries(folder) - set(lines[1:]))
     if extra:
         more = f" and {len(extra) - 1} more" if len(extra) > 1 else ""
-        return (f"holds {extra[0]!r}{more}, which chaosynth did not write; refusing to replace it "
-                "(move those files out, or choose another output)")
+        return (
+            f"holds {extra[0]!r}{more}, which chaosynth did not write; refusing to replace it "
+            "(move those files out, or choose another output)"
+        )
     return None
 
 
@@ -116,8 +122,13 @@ def _within(path: Path, folder: Path) -> bool:
     return path == folder or folder in path.parents
 
 
-def check_output(output: str | os.PathLike, *, force: bool = False, inputs: Iterable[str | os.PathLike | None] = (),
-                 directory: bool = False) -> Path:
+def check_output(
+    output: str | os.PathLike,
+    *,
+    force: bool = False,
+    inputs: Iterable[str | os.PathLike | None] = (),
+    directory: bool = False,
+) -> Path:
     """Validate an output path before any work is done.
 
     Parameters
@@ -317,8 +328,9 @@ def _finish_now(tmp: Path, out: Path, directory: bool) -> None:
     try:
         rename_noreplace(tmp, out)
     except FileExistsError:
-        raise InputError(f"output {out} appeared while chaosynth was writing it; left as it is "
-                         "(pass --force to replace it)") from None
+        raise InputError(
+            f"output {out} appeared while chaosynth was writing it; left as it is (pass --force to replace it)"
+        ) from None
 
 
 @contextlib.contextmanager

@@ -34,7 +34,14 @@ def input_file(path: str | os.PathLike, *, folder_ok: bool = False) -> Path:
             return p
         raise InputError(f"{p}: is a folder, not a file")
     if not stat.S_ISREG(st.st_mode):
-        what = ("a FIFO (named pipe)" if stat.S_ISFIFO(st.st_mode) else "a socket" if stat.S_ISSOCK(st.st_mode)
-                else "a device" if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode) else "special")
+        what = (
+            "a FIFO (named pipe)"
+            if stat.S_ISFIFO(st.st_mode)
+            else "a socket"
+            if stat.S_ISSOCK(st.st_mode)
+            else "a device"
+            if stat.S_ISCHR(st.st_mode) or stat.S_ISBLK(st.st_mode)
+            else "special"
+        )
         raise InputError(f"{p}: not a regular file ({what}); give a file")
     return p

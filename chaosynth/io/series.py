@@ -135,8 +135,10 @@ def read_series(path: str | os.PathLike[str]) -> Series:
         if arr.ndim == 1:
             arr = arr[:, None]
         if np.iscomplexobj(arr):
-            raise InputError(f"{p.name}: complex values ({arr.dtype}); give real numbers (e.g. the real part and "
-                             "the imaginary part as two columns)")
+            raise InputError(
+                f"{p.name}: complex values ({arr.dtype}); give real numbers (e.g. the real part and "
+                "the imaginary part as two columns)"
+            )
         if arr.ndim != 2 or not np.issubdtype(arr.dtype, np.number):
             raise InputError(f"{p.name}: expected a numeric (T,) or (T, C) array, got {arr.dtype} {arr.shape}")
         s = Series(values=arr.astype(np.float64), names=[f"x{j}" for j in range(arr.shape[1])])
@@ -167,7 +169,9 @@ def read_series(path: str | os.PathLike[str]) -> Series:
     return s
 
 
-def write_series(path: str | os.PathLike[str], values: np.ndarray, names: list[str] | None = None, *, header: bool = True) -> None:
+def write_series(
+    path: str | os.PathLike[str], values: np.ndarray, names: list[str] | None = None, *, header: bool = True
+) -> None:
     """Write ``values [shape=(T, C)]`` as CSV or NPY (by extension), atomically.
 
     Examples

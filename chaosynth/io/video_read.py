@@ -86,6 +86,7 @@ class VideoInfo(NamedTuple):
 
 # --------------------------------------------------------------------------- helpers
 
+
 def _natural_key(name: str):
     return [int(tok) if tok.isdigit() else tok.lower() for tok in re.split(r"(\d+)", name)]
 
@@ -94,7 +95,6 @@ def _rgb_to_gray(frame: np.ndarray) -> np.ndarray:
     import cv2
 
     return cv2.cvtColor(np.ascontiguousarray(frame), cv2.COLOR_RGB2GRAY)
-
 
 
 # --------------------------------------------------------------------------- PNG folders
@@ -107,7 +107,8 @@ class _PNGSource:
         self.path = path
         try:
             entries = [
-                p for p in path.iterdir()
+                p
+                for p in path.iterdir()
                 if p.suffix.lower() in _PNG_SUFFIXES and not p.name.startswith(".") and p.is_file()
             ]
         except OSError as exc:
@@ -181,9 +182,7 @@ def _open_source(path) -> _AVSource | _PNGSource:
 
 def _check_size(path, index: int, arr: np.ndarray, first: tuple) -> None:
     if arr.shape[:2] != first:
-        raise InputError(
-            f"{path}: frame {index} is {arr.shape[1]}x{arr.shape[0]} but frame 0 is {first[1]}x{first[0]}"
-        )
+        raise InputError(f"{path}: frame {index} is {arr.shape[1]}x{arr.shape[0]} but frame 0 is {first[1]}x{first[0]}")
 
 
 # --------------------------------------------------------------------------- reading

@@ -126,8 +126,13 @@ class _GIFBackend:
         import imageio.v3 as iio
 
         iio.imwrite(
-            self.tmp, np.stack(self.frames), plugin="pillow", extension=".gif", is_batch=True,
-            duration=self.duration, loop=0,
+            self.tmp,
+            np.stack(self.frames),
+            plugin="pillow",
+            extension=".gif",
+            is_batch=True,
+            duration=self.duration,
+            loop=0,
         )
         self.frames = []
 
@@ -347,11 +352,15 @@ def write_video(path, frames, fps, *, crf: int = 18) -> None:
         try:
             frames = np.asarray(frames)
         except Exception:
-            raise ParameterError(f"frames: expected an array of shape (T, H, W[, C]), got {type(frames).__name__}") from None
+            raise ParameterError(
+                f"frames: expected an array of shape (T, H, W[, C]), got {type(frames).__name__}"
+            ) from None
     if frames.ndim == 3:
         frames = frames[..., None]
     if frames.ndim != 4 or frames.shape[3] not in (1, 3) or frames.shape[0] < 1:
-        raise ParameterError(f"frames: expected shape (T, H, W), (T, H, W, 1) or (T, H, W, 3) with T >= 1, got {frames.shape}")
+        raise ParameterError(
+            f"frames: expected shape (T, H, W), (T, H, W, 1) or (T, H, W, 3) with T >= 1, got {frames.shape}"
+        )
     with VideoWriter(path, fps, frames.shape[1:], crf=crf) as writer:
         for frame in frames:
             writer.write(frame)

@@ -63,7 +63,9 @@ def _border_list(values, name: str, size: int) -> np.ndarray:
     except (TypeError, ValueError):
         raise ParameterError(f"{name}: expected a list of integer positions, got {values!r}") from None
     if arr.size and (arr.min() < 1 or arr.max() > size - 1):
-        raise ParameterError(f"{name}: positions must lie in 1..{size - 1} (line between pixels x-1 and x), got {arr.tolist()}")
+        raise ParameterError(
+            f"{name}: positions must lie in 1..{size - 1} (line between pixels x-1 and x), got {arr.tolist()}"
+        )
     return arr
 
 

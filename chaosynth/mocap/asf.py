@@ -25,4 +25,16 @@ from chaosynth.mocap.skeleton import (  # noqa: F401 (re-exported)
     _frozen,
 )
 
-__all__ = ["parse_asf", "read_asf", "BONE_DOFS", "CMU_AMC_ORDER", "INCH", "ROOT", "ROOT_CHANNELS", "ROTATION_DOFS", "Bone", "Skeleton", "Units"]
+__all__ = [
+    "parse_asf",
+    "read_asf",
+    "BONE_DOFS",
+    "CMU_AMC_ORDER",
+    "INCH",
+    "ROOT",
+    "ROOT_CHANNELS",
+    "ROTATION_DOFS",
+    "Bone",
+    "Skeleton",
+    "Units",
+]

@@ -21,4 +21,15 @@ from chaosynth.mocap.formats.bvh import (  # noqa: F401 (re-exported)
     write_bvh_like,
 )
 
-__all__ = ["BVH", "UNITS", "BVHText", "NumberFormat", "bvh_forward_kinematics", "bvh_motion", "number_format", "read_bvh", "write_bvh", "write_bvh_like"]
+__all__ = [
+    "BVH",
+    "UNITS",
+    "BVHText",
+    "NumberFormat",
+    "bvh_forward_kinematics",
+    "bvh_motion",
+    "number_format",
+    "read_bvh",
+    "write_bvh",
+    "write_bvh_like",
+]

@@ -123,9 +123,11 @@ def bvh_skeleton(bvh: BVH, *, unit: str | None = None) -> BVHModel:
         raise InputError(f"{name}: {len(roots)} ROOT hierarchies; one is supported")
     cols = bvh.channel_columns()
     root_ch = bvh.channels[0]
-    if len(root_ch) != 6 or sorted(c for c in root_ch if c in _POS) != sorted(_POS) or sorted(
-        c for c in root_ch if c in _ROT
-    ) != sorted(_ROT):
+    if (
+        len(root_ch) != 6
+        or sorted(c for c in root_ch if c in _POS) != sorted(_POS)
+        or sorted(c for c in root_ch if c in _ROT) != sorted(_ROT)
+    ):
         raise InputError(f"{name}: the root joint {bvh.names[0]!r} has channels {' '.join(root_ch)}; "
                          "expected Xposition Yposition Zposition and three rotations")  # fmt: skip
     col_of: dict[str, int] = {}
@@ -190,8 +192,16 @@ def unwrap_from(values: np.ndarray, skeleton: Skeleton, start: int) -> np.ndarra
     return out
 
 
-def synthesize_bvh(model: BVHModel, n_total: int, *, params=None, start: int | None = None,
-                   limits: str = "observed", model_options: dict | None = None, on_stage=None):
+def synthesize_bvh(
+    model: BVHModel,
+    n_total: int,
+    *,
+    params=None,
+    start: int | None = None,
+    limits: str = "observed",
+    model_options: dict | None = None,
+    on_stage=None,
+):
     """Continue the motion of a BVH file (:func:`~chaosynth.mocap.pipeline.synthesize_motion` on its channels).
 
     Parameters

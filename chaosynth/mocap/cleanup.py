@@ -30,8 +30,9 @@ SEAM_LIMIT = 1.0
 SEAM_SECONDS = 0.25
 
 
-def blend_seams(series: np.ndarray, start: int, reference: np.ndarray, *, limit: float = SEAM_LIMIT,
-                width: int = 30) -> tuple[np.ndarray, int]:
+def blend_seams(
+    series: np.ndarray, start: int, reference: np.ndarray, *, limit: float = SEAM_LIMIT, width: int = 30
+) -> tuple[np.ndarray, int]:
     """Blend steps of the frames after ``start`` that exceed the recording's.
 
     Parameters
@@ -77,8 +78,17 @@ def blend_seams(series: np.ndarray, start: int, reference: np.ndarray, *, limit:
     return x, n
 
 
-def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = MOCAP_FPS, softness: float = 0.005,
-               contact: float = 0.02, gain: float = 1.0, keep_speed: bool = True) -> tuple[np.ndarray, float]:
+def plant_feet(
+    skeleton,
+    values: np.ndarray,
+    start: int,
+    *,
+    fps: float = MOCAP_FPS,
+    softness: float = 0.005,
+    contact: float = 0.02,
+    gain: float = 1.0,
+    keep_speed: bool = True,
+) -> tuple[np.ndarray, float]:
     """Move the root so the supporting foot does not slide on the frames after ``start``.
 
     With ``b_f(t)`` the horizontal position of the ball of foot ``f`` and
@@ -145,8 +155,9 @@ def plant_feet(skeleton, values: np.ndarray, start: int, *, fps: float = MOCAP_F
 SPREAD_BAND = (0.85, 1.15)
 
 
-def match_spread(series: np.ndarray, start: int, reference: np.ndarray, *, band=SPREAD_BAND,
-                 min_frames: int = 0) -> tuple[np.ndarray, list[int]]:
+def match_spread(
+    series: np.ndarray, start: int, reference: np.ndarray, *, band=SPREAD_BAND, min_frames: int = 0
+) -> tuple[np.ndarray, list[int]]:
     """Bring each channel's spread over the continuation back into ``band`` times the recording's.
 
     Averaging ``k`` neighbours shrinks irregular channels (a hip's yaw that

@@ -11,8 +11,16 @@ from chaosynth.mocap.skeleton import Skeleton
 __all__ = ["keep_contacts"]
 
 
-def keep_contacts(skeleton: Skeleton, raw: np.ndarray, clamped: np.ndarray, *, softness: float = 0.01,
-                  leak: float = 0.6, fps: float = presets.MOCAP_FPS, feet=None) -> tuple[np.ndarray, float]:
+def keep_contacts(
+    skeleton: Skeleton,
+    raw: np.ndarray,
+    clamped: np.ndarray,
+    *,
+    softness: float = 0.01,
+    leak: float = 0.6,
+    fps: float = presets.MOCAP_FPS,
+    feet=None,
+) -> tuple[np.ndarray, float]:
     """Move the root so that clamping joint limits does not drag the supporting foot.
 
     Clamping a hip or an ankle to its ASF limits while that leg is on the

@@ -133,8 +133,9 @@ def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_perio
         Period in seconds (parabolic interpolation between lags), or ``nan``
         when the autocorrelation has no positive peak in the range.
     """
-    return autocorrelation_period(height_signal, fps, min_period=min_period, max_period=max_period,
-                                  name="height_signal")
+    return autocorrelation_period(
+        height_signal, fps, min_period=min_period, max_period=max_period, name="height_signal"
+    )
 
 
 def forward_speed(positions, fps: float, *, joint: int = 0) -> float:
@@ -158,7 +159,12 @@ def forward_speed(positions, fps: float, *, joint: int = 0) -> float:
 
 
 def foot_skating(
-    positions, joint_names: Sequence[str], fps: float, *, feet=("lfoot", "rfoot"), contact: float = 0.02,
+    positions,
+    joint_names: Sequence[str],
+    fps: float,
+    *,
+    feet=("lfoot", "rfoot"),
+    contact: float = 0.02,
     window: float = 1.0,
 ) -> float:
     """Mean horizontal speed (m/s) of foot joints while they are on the ground.

@@ -167,7 +167,9 @@ def build_model(params: PredictParams, model_options: dict | None = None, *, fps
     return params.build()
 
 
-def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS):
+def fit_series(
+    series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS
+):
     """Fit the model of ``params`` and ``model_options`` on ``series``.
 
     ``loop=True`` (the default, :data:`MOCAP_MODEL_OPTIONS`) is the kernel's
@@ -179,8 +181,16 @@ def fit_series(series: np.ndarray, params: PredictParams, model_options: dict | 
     return build_model(params, model_options, fps=fps).fit(series)
 
 
-def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCAP_PARAMS, detrend=None,
-                     anchor: int | None = None, model_options: dict | None = None, fps: float = presets.MOCAP_FPS):
+def fit_motion_model(
+    skeleton: Skeleton,
+    values,
+    *,
+    params: PredictParams = MOCAP_PARAMS,
+    detrend=None,
+    anchor: int | None = None,
+    model_options: dict | None = None,
+    fps: float = presets.MOCAP_FPS,
+):
     """Encode ``values [shape=(T, C)]`` (levelling drifts, see :func:`level_series`) and fit the model.
 
     Returns
@@ -202,8 +212,14 @@ def fit_motion_model(skeleton: Skeleton, values, *, params: PredictParams = MOCA
     return enc, series, model, levelled
 
 
-def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future: np.ndarray,
-                        frame_at_start: np.ndarray, *, clamp: bool = True) -> np.ndarray:
+def decode_continuation(
+    enc: MotionEncoding,
+    series_at_start: np.ndarray,
+    future: np.ndarray,
+    frame_at_start: np.ndarray,
+    *,
+    clamp: bool = True,
+) -> np.ndarray:
     """AMC values of the frames that follow ``frame_at_start`` given their series rows.
 
     Parameters
@@ -227,8 +243,16 @@ def decode_continuation(enc: MotionEncoding, series_at_start: np.ndarray, future
     return out
 
 
-def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend: bool = True,
-                    fps: float = presets.MOCAP_FPS, spread: bool = False) -> tuple[np.ndarray, int]:
+def forecast_series(
+    model,
+    series: np.ndarray,
+    start: int,
+    steps: int,
+    *,
+    blend: bool = True,
+    fps: float = presets.MOCAP_FPS,
+    spread: bool = False,
+) -> tuple[np.ndarray, int]:
     """Iterate ``model`` from row ``start`` of ``series`` for ``steps`` rows; blend its loop seams.
 
     With ``spread`` the channels' spread over the continuation is first
@@ -253,5 +277,3 @@ def forecast_series(model, series: np.ndarray, start: int, steps: int, *, blend:
         return future, 0
     full, n = blend_seams(full, start, series, width=max(1, int(round(SEAM_SECONDS * fps))))
     return full[start + 1 :], n
-
-

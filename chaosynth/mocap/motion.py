@@ -137,7 +137,7 @@ class MotionEncoding:
             raise ParameterError(f"skeleton: root order {skeleton.root_order} lacks some of {ROOT_CHANNELS}")
         if not (np.isfinite(constant_tol) and constant_tol >= 0):
             raise ParameterError(f"constant_tol: must be a finite number >= 0, got {constant_tol!r}")
-        names = ROOT_FEATURES + tuple(skeleton.channel_names()[len(skeleton.root_order):])
+        names = ROOT_FEATURES + tuple(skeleton.channel_names()[len(skeleton.root_order) :])
         base = cls(skeleton, names, np.zeros(len(names), bool), np.zeros(len(names)), float(constant_tol))
         feats = base.features(values)
         carried = feats.std(axis=0) < constant_tol if len(feats) > 1 else np.zeros(len(names), bool)
@@ -161,7 +161,7 @@ class MotionEncoding:
         return int((~self.carried).sum())
 
     def _bone_angle_mask(self) -> np.ndarray:
-        return self.skeleton.angle_channels()[len(self.skeleton.root_order):]
+        return self.skeleton.angle_channels()[len(self.skeleton.root_order) :]
 
     def _root_columns(self) -> dict[str, int]:
         return {ch: i for i, ch in enumerate(self.skeleton.root_order)}
@@ -263,7 +263,7 @@ class MotionEncoding:
         out[:, col["TY"]] = f[:, 2]
         for k, ch in enumerate(("RX", "RY", "RZ")):
             out[:, col[ch]] = euler[:, k]
-        out[:, n_root:] = f[:, len(ROOT_FEATURES):]
+        out[:, n_root:] = f[:, len(ROOT_FEATURES) :]
         angles = skel.angle_channels()
         centre = _wrap_centres(skel) if wrap == "limits" else np.zeros(skel.n_channels)
         out[:, angles] = wrap_degrees(out[:, angles], centre[angles])
@@ -308,4 +308,3 @@ def clamp_to_limits(skeleton: Skeleton, values: ArrayLike, limits: ArrayLike | N
         if lim.shape != (skeleton.n_channels, 2):
             raise ParameterError(f"limits: expected shape ({skeleton.n_channels}, 2), got {lim.shape}")
     return np.clip(v, lim[:, 0], lim[:, 1])
-

@@ -91,6 +91,7 @@ _model_stats = model_stats
 #: Gain of :func:`~chaosynth.mocap.cleanup.plant_feet` on the continuation (0: off).
 PLANT_GAIN = 0.3
 
+
 def synthesize_motion(
     motion: Motion | np.ndarray,
     n_total: int,
@@ -200,8 +201,9 @@ def synthesize_motion(
 
     t0 = time.perf_counter()
     stage("embedding")
-    enc, series, model, levelled = fit_motion_model(skeleton, values, params=params, detrend=detrend, anchor=start,
-                                                    model_options=model_options, fps=fps)
+    enc, series, model, levelled = fit_motion_model(
+        skeleton, values, params=params, detrend=detrend, anchor=start, model_options=model_options, fps=fps
+    )
     timings["fit"] = time.perf_counter() - t0
 
     t1 = time.perf_counter()

@@ -48,6 +48,7 @@ __all__ = ["HORIZONS", "angle_channel_mask", "pose_errors", "held_out_errors", "
 #: Horizons of the held-out table, seconds.
 HORIZONS = (0.25, 0.5, 1.0)
 
+
 class QualityLimits(TypedDict):
     """The pass thresholds of :func:`long_synthesis_report` (the type of :data:`LIMITS`)."""
 
@@ -192,8 +193,7 @@ def held_out_errors(
     uni = replace(params, univariate=True)
     for name, p in (("multivariate", multi), ("univariate", uni)):
         src = clamp_to_limits(skeleton, train) if clamp else train
-        enc, series, model, _ = fit_motion_model(skeleton, src, params=p, detrend=detrend,
-                                               model_options=model_options)
+        enc, series, model, _ = fit_motion_model(skeleton, src, params=p, detrend=detrend, model_options=model_options)
         future, _ = forecast_series(model, series, n_train - 1, n_test, blend=blend, fps=fps)
         preds[name] = decode_continuation(enc, series[-1], future, src[-1], clamp=clamp)
     last = clamp_to_limits(skeleton, train[-1:]) if clamp else train[-1:]
@@ -233,8 +233,9 @@ def max_joint_jump(positions) -> float:
     return float(np.linalg.norm(np.diff(p, axis=0), axis=-1).max())
 
 
-def stride_period(height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0,
-                  relative: float = 0.85) -> float:
+def stride_period(
+    height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0, relative: float = 0.85
+) -> float:
     """Fundamental period (s) of a foot-height signal: the first autocorrelation peak near the highest.
 
     :func:`chaosynth.mocap.gait.gait_period` returns the highest peak; on a
@@ -249,8 +250,9 @@ def stride_period(height_signal, fps: float, *, min_period: float = 0.3, max_per
     float
         Seconds, or ``nan`` without a positive peak.
     """
-    return autocorrelation_period(height_signal, fps, min_period=min_period, max_period=max_period,
-                                  relative=relative, name="height_signal")
+    return autocorrelation_period(
+        height_signal, fps, min_period=min_period, max_period=max_period, relative=relative, name="height_signal"
+    )
 
 
 def _windows(n: int, width: int) -> list[slice]:
@@ -382,7 +384,8 @@ def long_synthesis_report(
         raw_sd = es.std(axis=0)
         rep["std_ratio_raw"] = {
             n: float(min(ec[w][:, i].std() for w in wins) / raw_sd[i])
-            for i, n in enumerate(enc.series_names) if n in levelled
+            for i, n in enumerate(enc.series_names)
+            if n in levelled
         }
     rep["std_ratio_min"] = float(ratios.min())
     rep["std_ratio_max"] = float(ratios.max())
@@ -415,8 +418,10 @@ def long_synthesis_report(
         "limits": rep["limit_violation"] <= 1e-9,
         "bone_lengths": rep["bone_length_range_mm"] < 1e-3 and rep["bone_length_dev_mm"] < 1e-2,
         "gait_period": bool(rep["gait_period_worst_rel"] <= LIMITS["gait_period_rel"]),
-        "std": bool(rep["std_ratio_fail_fraction"] <= LIMITS["std_ratio_fail_fraction"]
-                    and rep["std_ratio_min"] >= LIMITS["std_ratio_floor"]),
+        "std": bool(
+            rep["std_ratio_fail_fraction"] <= LIMITS["std_ratio_fail_fraction"]
+            and rep["std_ratio_min"] >= LIMITS["std_ratio_floor"]
+        ),
         "forward_speed": bool(rep["forward_speed_worst_rel"] <= LIMITS["forward_speed_rel"]),
         "jump": bool(rep["jump_synth_cm"] <= rep["jump_source_cm"]),
         "channel_jump": bool(rep["channel_jump_ratio"] <= LIMITS["channel_jump_ratio"]),

@@ -85,9 +85,7 @@ def euler_to_matrix(angles_deg, axes: str) -> np.ndarray:
     axes = _check_axes(axes)
     ang = np.asarray(angles_deg, dtype=np.float64)
     if ang.shape[-1:] != (len(axes),):
-        raise ParameterError(
-            f"angles_deg: last dimension must be {len(axes)} for axes {axes!r}, got shape {ang.shape}"
-        )
+        raise ParameterError(f"angles_deg: last dimension must be {len(axes)} for axes {axes!r}, got shape {ang.shape}")
     if all(a != b for a, b in zip(axes, axes[1:])):
         flat = ang.reshape(-1, len(axes))
         mats = Rotation.from_euler(axes, flat, degrees=True).as_matrix()  # upper case: intrinsic, first outermost

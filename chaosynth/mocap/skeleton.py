@@ -41,6 +41,7 @@ CMU_AMC_ORDER = (
     "rfemur", "rtibia", "rfoot", "rtoes", "lfemur", "ltibia", "lfoot", "ltoes",
 )  # fmt: skip
 
+
 def _frozen(values) -> np.ndarray:
     arr = np.array(values, dtype=np.float64)
     arr.flags.writeable = False

@@ -38,11 +38,19 @@ def _video_heldout_plot(folder: Path, ev) -> str | None:
         axes[0].plot(x, cur["mse"], label=name)
         axes[1].plot(x, np.minimum(cur["psnr"], 60.0), label=name)
         axes[2].plot(x, cur["ssim"], label=name)
-    axes[0].set(title="Held-out error per frame", xlabel="frames after the last training frame",
-                ylabel="MSE (grey levels², 0-255 scale)")
-    axes[1].set(title="Held-out PSNR per frame (capped at 60 dB)", xlabel="frames after the last training frame",
-                ylabel="PSNR (dB)")
-    axes[2].set(title="Held-out SSIM per frame", xlabel="frames after the last training frame", ylabel="SSIM (1 = identical)")
+    axes[0].set(
+        title="Held-out error per frame",
+        xlabel="frames after the last training frame",
+        ylabel="MSE (grey levels², 0-255 scale)",
+    )
+    axes[1].set(
+        title="Held-out PSNR per frame (capped at 60 dB)",
+        xlabel="frames after the last training frame",
+        ylabel="PSNR (dB)",
+    )
+    axes[2].set(
+        title="Held-out SSIM per frame", xlabel="frames after the last training frame", ylabel="SSIM (1 = identical)"
+    )
     for ax in axes:
         _horizon_lines(ax, n)
         ax.grid(alpha=0.3)
@@ -86,8 +94,11 @@ def _video_long_plot(folder: Path, ev, summary: dict) -> str | None:
         axes[0].plot(np.arange(len(m)), m, lw=0.9, label=name)
     axes[0].plot(np.arange(t), src_means, color="k", lw=1.4, label="source")
     axes[0].axvline(t - 0.5, color="k", ls="--", lw=0.8)
-    axes[0].set(title="Long synthesis: mean intensity of each frame (dashed: end of the source)",
-                xlabel="frame", ylabel="mean grey level (0-255)")
+    axes[0].set(
+        title="Long synthesis: mean intensity of each frame (dashed: end of the source)",
+        xlabel="frame",
+        ylabel="mean grey level (0-255)",
+    )
     for name, entry in summary["long"].items():
         if entry and entry.get("std_ratios"):
             r = entry["std_ratios"]
@@ -95,8 +106,11 @@ def _video_long_plot(folder: Path, ev, summary: dict) -> str | None:
     axes[1].axhspan(0.7, 1.3, color="tab:green", alpha=0.1, label="acceptance band 0.7-1.3")
     axes[1].axhline(1.0, color="k", lw=0.8)
     w = next((e.get("window") for e in summary["long"].values() if e), None)
-    axes[1].set(title="Temporal std of each synthesized window / the source's",
-                xlabel=f"window of {w} synthesized frames" if w else "window", ylabel="std ratio (1 = as lively as the source)")
+    axes[1].set(
+        title="Temporal std of each synthesized window / the source's",
+        xlabel=f"window of {w} synthesized frames" if w else "window",
+        ylabel="std ratio (1 = as lively as the source)",
+    )
     from matplotlib.ticker import MaxNLocator
 
     axes[1].xaxis.set_major_locator(MaxNLocator(integer=True))
@@ -125,10 +139,16 @@ def _mocap_heldout_plot(folder: Path, ev) -> str | None:
     for name, cur in ev.curves.items():
         axes[0].plot(x, cur["angle_deg"], label=name)
         axes[1].plot(x, cur["position_cm"], label=name)
-    axes[0].set(title="Held-out joint-angle error", xlabel="seconds after the last training frame",
-                ylabel="mean |angle error| (degrees)")
-    axes[1].set(title="Held-out joint-position error (root-relative)", xlabel="seconds after the last training frame",
-                ylabel="mean joint distance (cm)")
+    axes[0].set(
+        title="Held-out joint-angle error",
+        xlabel="seconds after the last training frame",
+        ylabel="mean |angle error| (degrees)",
+    )
+    axes[1].set(
+        title="Held-out joint-position error (root-relative)",
+        xlabel="seconds after the last training frame",
+        ylabel="mean joint distance (cm)",
+    )
     for ax in axes:
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
@@ -154,8 +174,11 @@ def _mocap_channels_plot(folder: Path, ev) -> str | None:
             ax.plot(np.arange(len(y)) / ev.fps, y, lw=0.9, label=name)
         ax.plot(np.arange(t) / ev.fps, ev.source[:, ch], color="k", lw=1.4, label="source")
         ax.axvline((t - 0.5) / ev.fps, color="k", ls="--", lw=0.8)
-        ax.set(title=f"Long synthesis: joint angle {names[ch]} (dashed: end of the source)", xlabel="time (s)",
-               ylabel="angle (degrees)")
+        ax.set(
+            title=f"Long synthesis: joint angle {names[ch]} (dashed: end of the source)",
+            xlabel="time (s)",
+            ylabel="angle (degrees)",
+        )
         ax.grid(alpha=0.3)
     handles, labels = axes[0, 0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="outside right upper", fontsize=8, title="method")
@@ -175,8 +198,11 @@ def _series_plots(folder: Path, ev) -> list[tuple[str, str]]:
             ax.plot(np.arange(1, n + 1), ev.heldout_truth[:, j], color="k", lw=1.6, label="truth")
             for name, pred in ev.heldout.items():
                 ax.plot(np.arange(1, n + 1), pred[:, j], lw=0.9, label=name)
-            ax.set(title=f"Held-out continuation of {names[j]}", xlabel="steps after the last training sample",
-                   ylabel=f"{names[j]} (input units)")
+            ax.set(
+                title=f"Held-out continuation of {names[j]}",
+                xlabel="steps after the last training sample",
+                ylabel=f"{names[j]} (input units)",
+            )
             ax.grid(alpha=0.3)
             ax.legend(fontsize=7, ncol=4)
         pics.append(("Held-out continuation", _save(fig, folder / "heldout.png")))
@@ -185,8 +211,11 @@ def _series_plots(folder: Path, ev) -> list[tuple[str, str]]:
         for name, cur in ev.curves.items():
             ax.semilogy(np.arange(1, n + 1), np.maximum(cur["nrmse"], 1e-6), lw=0.9, label=name)
         ax.axhline(0.5, color="k", ls=":", lw=0.8, label="valid-time threshold 0.5")
-        ax.set(title="Held-out error per step", xlabel="steps after the last training sample",
-               ylabel="NRMSE (RMSE / truth std, log scale)")
+        ax.set(
+            title="Held-out error per step",
+            xlabel="steps after the last training sample",
+            ylabel="NRMSE (RMSE / truth std, log scale)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7)
         pics.append(("Held-out error per step", _save(fig, folder / "heldout_errors.png")))
@@ -197,8 +226,11 @@ def _series_plots(folder: Path, ev) -> list[tuple[str, str]]:
             ax.plot(np.arange(len(y)), y, lw=0.7, label=name)
         ax.plot(np.arange(t), ev.source[:, 0], color="k", lw=1.0, label="source")
         ax.axvline(t - 0.5, color="k", ls="--", lw=0.8)
-        ax.set(title=f"Long synthesis of {names[0]} (dashed: end of the source)", xlabel="step",
-               ylabel=f"{names[0]} (input units)")
+        ax.set(
+            title=f"Long synthesis of {names[0]} (dashed: end of the source)",
+            xlabel="step",
+            ylabel=f"{names[0]} (input units)",
+        )
         ax.grid(alpha=0.3)
         ax.legend(fontsize=7, ncol=5)
         pics.append(("Long synthesis", _save(fig, folder / "long.png")))

@@ -80,8 +80,9 @@ class AttractorView:
     width: int
 
 
-def attractor_projection(rows: np.ndarray, trajectory: np.ndarray, start: np.ndarray, box, *, width: int | None = None
-                         ) -> AttractorView:
+def attractor_projection(
+    rows: np.ndarray, trajectory: np.ndarray, start: np.ndarray, box, *, width: int | None = None
+) -> AttractorView:
     """Project delay rows and a forecast trajectory on the rows' first three principal components.
 
     Parameters
@@ -112,8 +113,14 @@ def attractor_projection(rows: np.ndarray, trajectory: np.ndarray, start: np.nda
 
     ex = np.zeros(3)
     ex[:k] = explained
-    return AttractorView(proj(rows), proj(trajectory), proj(np.atleast_2d(start))[0], tuple(box), ex,
-                         int(width if width is not None else rows.shape[1]))
+    return AttractorView(
+        proj(rows),
+        proj(trajectory),
+        proj(np.atleast_2d(start))[0],
+        tuple(box),
+        ex,
+        int(width if width is not None else rows.shape[1]),
+    )
 
 
 def _map(ax, fig, data, const, frame_hw, title, label, marker=None, box=None):
@@ -184,11 +191,28 @@ def plot_video_analysis(
     ax_3d = fig.add_subplot(2, 3, 6, projection="3d")
     marker = (pixel.row, pixel.col)
     box = attractor.box if attractor is not None else None
-    _map(ax_l, fig, lag_map, constant_map, frame_hw, "Delay τ per pixel\n(first minimum of mutual information)",
-         "τ (frames)", marker, box)
-    _map(ax_d, fig, dim_map, constant_map, frame_hw,
-         f"Embedding dimension d per pixel\n({'false nearest neighbours' if dim_method == 'fnn' else 'Cao'})",
-         "d (delay coordinates)", marker, box)
+    _map(
+        ax_l,
+        fig,
+        lag_map,
+        constant_map,
+        frame_hw,
+        "Delay τ per pixel\n(first minimum of mutual information)",
+        "τ (frames)",
+        marker,
+        box,
+    )
+    _map(
+        ax_d,
+        fig,
+        dim_map,
+        constant_map,
+        frame_hw,
+        f"Embedding dimension d per pixel\n({'false nearest neighbours' if dim_method == 'fnn' else 'Cao'})",
+        "d (delay coordinates)",
+        marker,
+        box,
+    )
 
     # histograms
     lv = np.asarray(lag_values, dtype=int)
@@ -199,8 +223,11 @@ def plot_video_analysis(
     if dv.size:
         bins_d = np.arange(dv.min(), dv.max() + 2) - 0.5
         ax_h.hist(dv, bins=bins_d, alpha=0.6, label=f"d (median {int(np.median(dv))})", color="tab:orange")
-    ax_h.set(title="Distribution over pixel channels\n(constant ones left out)", xlabel="value (τ in frames, d in coordinates)",
-             ylabel="number of pixel channels")
+    ax_h.set(
+        title="Distribution over pixel channels\n(constant ones left out)",
+        xlabel="value (τ in frames, d in coordinates)",
+        ylabel="number of pixel channels",
+    )
     ax_h.grid(alpha=0.3)
     ax_h.legend(fontsize=8)
 
@@ -218,15 +245,24 @@ def plot_video_analysis(
             ax_fnn.plot(np.arange(1, len(dc) + 1), dc, marker=".", color=col, label=f"{lab}: d = {dim}")
             if 1 <= dim <= len(dc):
                 ax_fnn.plot([dim], [dc[dim - 1]], "o", color=col, ms=8)
-    ax_mi.set(title=f"Mutual information of pixel\n(row {pixel.row}, col {pixel.col})", xlabel="lag (frames)",
-              ylabel="mutual information (nats)")
+    ax_mi.set(
+        title=f"Mutual information of pixel\n(row {pixel.row}, col {pixel.col})",
+        xlabel="lag (frames)",
+        ylabel="mutual information (nats)",
+    )
     if dim_method == "fnn":
         ax_fnn.axhline(fnn_threshold, color="0.5", ls=":", label=f"threshold {fnn_threshold:g}")
-        ax_fnn.set(title=f"False nearest neighbours of pixel\n(row {pixel.row}, col {pixel.col})",
-                   xlabel="embedding dimension d", ylabel="fraction of false neighbours")
+        ax_fnn.set(
+            title=f"False nearest neighbours of pixel\n(row {pixel.row}, col {pixel.col})",
+            xlabel="embedding dimension d",
+            ylabel="fraction of false neighbours",
+        )
     else:
-        ax_fnn.set(title=f"Cao's E1(d) of pixel (row {pixel.row}, col {pixel.col})", xlabel="embedding dimension d",
-                   ylabel="E1(d)")
+        ax_fnn.set(
+            title=f"Cao's E1(d) of pixel (row {pixel.row}, col {pixel.col})",
+            xlabel="embedding dimension d",
+            ylabel="E1(d)",
+        )
     for ax in (ax_mi, ax_fnn):
         ax.grid(alpha=0.3)
         if ax.lines:
@@ -236,15 +272,20 @@ def plot_video_analysis(
         r, tr = attractor.rows, attractor.trajectory
         ax_3d.plot(r[:, 0], r[:, 1], r[:, 2], lw=0.6, color="tab:blue", label="attractor (training delay rows)")
         ax_3d.scatter(r[:, 0], r[:, 1], r[:, 2], s=3, color="tab:blue")
-        ax_3d.plot(tr[:, 0], tr[:, 1], tr[:, 2], lw=1.3, color="tab:red", label=f"predicted trajectory ({len(tr)} steps)")
+        ax_3d.plot(
+            tr[:, 0], tr[:, 1], tr[:, 2], lw=1.3, color="tab:red", label=f"predicted trajectory ({len(tr)} steps)"
+        )
         ax_3d.scatter(*attractor.start, s=40, color="k", marker="o", label="start (state of the last frame)")
         ex = attractor.explained * 100
         ax_3d.set_xlabel(f"PC1 ({ex[0]:.0f}% var., grey levels)", fontsize=8)
         ax_3d.set_ylabel(f"PC2 ({ex[1]:.0f}%)", fontsize=8)
         ax_3d.set_zlabel(f"PC3 ({ex[2]:.0f}%)", fontsize=8)
         y0, y1, x0, x1 = attractor.box
-        ax_3d.set_title(f"Attractor of patch rows {y0}-{y1 - 1}, cols {x0}-{x1 - 1}\n"
-                        f"({attractor.width}-D delay embedding, first 3 principal components)", fontsize=10)
+        ax_3d.set_title(
+            f"Attractor of patch rows {y0}-{y1 - 1}, cols {x0}-{x1 - 1}\n"
+            f"({attractor.width}-D delay embedding, first 3 principal components)",
+            fontsize=10,
+        )
         ax_3d.legend(fontsize=7, loc="upper left")
     else:
         ax_3d.set_axis_off()

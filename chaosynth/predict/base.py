@@ -168,9 +168,7 @@ def make_predictor(name: str, **options: Any) -> Predictor:
     try:
         factory = _REGISTRY[name]
     except KeyError:
-        raise ParameterError(
-            f"method: unknown method {name!r}; choose one of {', '.join(sorted(_REGISTRY))}"
-        ) from None
+        raise ParameterError(f"method: unknown method {name!r}; choose one of {', '.join(sorted(_REGISTRY))}") from None
     return factory(**options)
 
 

@@ -331,9 +331,28 @@ class KernelPredictor:
 
     def model_options(self) -> dict[str, Any]:
         """The settings of the model itself (what skill selection fits for each candidate)."""
-        names = ("neighbours", "bandwidth", "kernel", "univariate", "consistent", "pull", "auto", "standardize",
-                 "clip", "max_span_fraction", "theiler", "branch", "local_linear", "ridge", "no_stall",
-                 "stall_window", "stall_memory", "loop", "loop_periods", "seed")
+        names = (
+            "neighbours",
+            "bandwidth",
+            "kernel",
+            "univariate",
+            "consistent",
+            "pull",
+            "auto",
+            "standardize",
+            "clip",
+            "max_span_fraction",
+            "theiler",
+            "branch",
+            "local_linear",
+            "ridge",
+            "no_stall",
+            "stall_window",
+            "stall_memory",
+            "loop",
+            "loop_periods",
+            "seed",
+        )
         return {k: getattr(self, k) for k in names}
 
     # ------------------------------------------------------------------ fit
@@ -356,16 +375,27 @@ class KernelPredictor:
             from chaosynth.embedding.skill import select_by_skill
 
             sel = select_by_skill(
-                x, max_lag=self.max_lag, max_dim=self.max_dim, dim_method=self.dim_method,
-                fnn_threshold=self.fnn_threshold, model_options=self.model_options(), **self.select_options,
+                x,
+                max_lag=self.max_lag,
+                max_dim=self.max_dim,
+                dim_method=self.dim_method,
+                fnn_threshold=self.fnn_threshold,
+                model_options=self.model_options(),
+                **self.select_options,
             )
             self.selection_ = sel
             est = sel.estimate
             k_fit, h_fit = sel.neighbours, sel.bandwidth
         if est is None:
             est = estimate_embedding(
-                x, lags=self.lags, dims=self.dims, max_lag=self.max_lag, max_dim=self.max_dim,
-                dim_method=self.dim_method, fnn_threshold=self.fnn_threshold, keep_curves=False,
+                x,
+                lags=self.lags,
+                dims=self.dims,
+                max_lag=self.max_lag,
+                max_dim=self.max_dim,
+                dim_method=self.dim_method,
+                fnn_threshold=self.fnn_threshold,
+                keep_curves=False,
             )
         elif est.lags.shape != (c,):
             raise ParameterError(f"estimate: has {est.lags.size} channels, x has shape {x.shape}")
@@ -396,9 +426,7 @@ class KernelPredictor:
         min_rows = min(t - 2, max(k_fit + 3, 6))
         layout, self.cap_ = cap_layout(layout, t, min_rows=min_rows, max_span_fraction=self.max_span_fraction)
         if layout.n_rows(t) < 3:
-            raise ParameterError(
-                f"x: {t} time steps leave fewer than 3 embedding rows; give a longer input"
-            )
+            raise ParameterError(f"x: {t} time steps leave fewer than 3 embedding rows; give a longer input")
         self.layout_ = layout
         rows = embed(z, layout)
         self.rows_ = rows
@@ -410,10 +438,12 @@ class KernelPredictor:
         if self.univariate:
             self.block_starts_ = layout.block_starts
             self.cand_norm_ = np.add.reduceat(cc * cc, self.block_starts_, axis=1)
-            self.scale_: np.ndarray = np.array([
-                attractor_scale(self.cand_[:, s : s + d], theiler=self.theiler)
-                for s, d in zip(layout.block_starts, layout.dims)
-            ])
+            self.scale_: np.ndarray = np.array(
+                [
+                    attractor_scale(self.cand_[:, s : s + d], theiler=self.theiler)
+                    for s, d in zip(layout.block_starts, layout.dims)
+                ]
+            )
         else:
             self.cand_norm_ = np.einsum("ij,ij->i", cc, cc)
             self.scale_ = np.array(attractor_scale(self.cand_, theiler=self.theiler))  # shape (): one for all
@@ -536,8 +566,11 @@ class KernelPredictor:
             diff = self.cand_c_ - zc
             d2 = np.add.reduceat(diff * diff, self.block_starts_, axis=1)  # (R, C)
             k = self.neighbours_
-            part = np.argpartition(d2, k - 1, axis=0)[:k] if k < d2.shape[0] else np.broadcast_to(
-                np.arange(d2.shape[0])[:, None], d2.shape).copy()
+            part = (
+                np.argpartition(d2, k - 1, axis=0)[:k]
+                if k < d2.shape[0]
+                else np.broadcast_to(np.arange(d2.shape[0])[:, None], d2.shape).copy()
+            )
             vals = np.take_along_axis(d2, part, axis=0)
             return part, vals
         d2 = self.cand_norm_ + zc @ zc - 2.0 * (self.cand_c_ @ zc)
@@ -597,9 +630,7 @@ class KernelPredictor:
         steps = check_steps(steps)
         history = as_series(history, "history", min_length=1)
         if history.shape[1] != self.n_channels_:
-            raise ParameterError(
-                f"history: expected {self.n_channels_} channels, got shape {history.shape}"
-            )
+            raise ParameterError(f"history: expected {self.n_channels_} channels, got shape {history.shape}")
         return self._run(history, steps, "history")
 
     def _run(self, past: np.ndarray, steps: int, what: str) -> np.ndarray:
@@ -625,8 +656,11 @@ class KernelPredictor:
         traj = np.empty((steps, layout.width))
         ar = np.arange(layout.width)
         n_cand = self.cand_.shape[0]
-        stall = self.no_stall_ and not self.univariate and NoStallGuard.applies(
-            n_cand, self.stall_window_, self.neighbours_)
+        stall = (
+            self.no_stall_
+            and not self.univariate
+            and NoStallGuard.applies(n_cand, self.stall_window_, self.neighbours_)
+        )
         guard = NoStallGuard(n_cand, self.stall_window_, self.stall_memory_, self.neighbours_) if stall else None
         banned: slice | np.ndarray | None = None
         for i in range(steps):

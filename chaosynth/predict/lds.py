@@ -56,6 +56,7 @@ def clip_spectral_radius(a: np.ndarray, max_radius: float = 0.999) -> np.ndarray
     if a.size == 0:
         return a.copy()
     from scipy.linalg import schur  # lazy: scipy.linalg is 0.2 s of CLI start-up
+
     tm, z = schur(a, output="real")
     n = tm.shape[0]
     i = 0
@@ -113,8 +114,9 @@ class LDSPredictor(Baseline):
 
     name = "lds"
 
-    def __init__(self, n_components: int = 20, noise: bool = True, seed: int = 0,
-                 stable: bool = False, max_radius: float = 0.999) -> None:
+    def __init__(
+        self, n_components: int = 20, noise: bool = True, seed: int = 0, stable: bool = False, max_radius: float = 0.999
+    ) -> None:
         self.n_components = positive_int(n_components, "n_components")
         self.noise = check_bool(noise, "noise")
         self.seed = check_seed(seed)
@@ -181,10 +183,10 @@ class StableLDSPredictor(LDSPredictor):
 
     name = "lds-stable"
 
-    def __init__(self, n_components: int = 20, noise: bool = True, seed: int = 0,
-                 stable: bool = True, max_radius: float = 0.999) -> None:
-        super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable,
-                         max_radius=max_radius)
+    def __init__(
+        self, n_components: int = 20, noise: bool = True, seed: int = 0, stable: bool = True, max_radius: float = 0.999
+    ) -> None:
+        super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable, max_radius=max_radius)
 
 
 @register("lds-noisefree")
@@ -193,10 +195,15 @@ class NoiseFreeLDSPredictor(LDSPredictor):
 
     name = "lds-noisefree"
 
-    def __init__(self, n_components: int = 20, noise: bool = False, seed: int = 0,
-                 stable: bool = False, max_radius: float = 0.999) -> None:
-        super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable,
-                         max_radius=max_radius)
+    def __init__(
+        self,
+        n_components: int = 20,
+        noise: bool = False,
+        seed: int = 0,
+        stable: bool = False,
+        max_radius: float = 0.999,
+    ) -> None:
+        super().__init__(n_components=n_components, noise=noise, seed=seed, stable=stable, max_radius=max_radius)
 
 
 @register("lds-det")

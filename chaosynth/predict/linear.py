@@ -128,6 +128,7 @@ def _ar_yule_walker(s: np.ndarray, order: int) -> tuple[np.ndarray, float]:
     if r[0] <= 0:
         return np.zeros(order), 0.0
     from scipy.linalg import solve_toeplitz  # lazy: scipy.linalg is 0.2 s of CLI start-up
+
     a = solve_toeplitz(r[:order], r[1:])
     return a, float(max(r[0] - a @ r[1:], 0.0))
 
@@ -165,8 +166,9 @@ class PCAARPredictor(Baseline):
 
     name = "pca-ar"
 
-    def __init__(self, n_components: int = 20, order: int = 2, seed: int = 0, noise: bool = True,
-                 method: str = "ls") -> None:
+    def __init__(
+        self, n_components: int = 20, order: int = 2, seed: int = 0, noise: bool = True, method: str = "ls"
+    ) -> None:
         self.n_components = positive_int(n_components, "n_components")
         self.order = positive_int(order, "order")
         self.seed = check_seed(seed)

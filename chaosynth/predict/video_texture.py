@@ -152,8 +152,15 @@ class VideoTexturePredictor(Baseline):
 
     name = "video-texture"
 
-    def __init__(self, sigma_scale: float = 0.05, filter_taps: int = 2, seed: int = 0,
-                 avoid_dead_ends: bool = True, alpha: float = 0.99, power: float = 1.0) -> None:
+    def __init__(
+        self,
+        sigma_scale: float = 0.05,
+        filter_taps: int = 2,
+        seed: int = 0,
+        avoid_dead_ends: bool = True,
+        alpha: float = 0.99,
+        power: float = 1.0,
+    ) -> None:
         self.sigma_scale = positive_float(sigma_scale, "sigma_scale")
         if isinstance(filter_taps, bool) or not isinstance(filter_taps, (int, np.integer)) or filter_taps < 0:
             raise ParameterError(f"filter_taps: expected a non-negative integer, got {filter_taps!r}")

@@ -47,8 +47,9 @@ def _resize(frames: np.ndarray, target: int) -> np.ndarray:
     return frames
 
 
-def tile_clips(clips: Sequence[tuple[str, np.ndarray, np.ndarray | None]], *, target: int = 144,
-               max_columns: int = 5) -> np.ndarray:
+def tile_clips(
+    clips: Sequence[tuple[str, np.ndarray, np.ndarray | None]], *, target: int = 144, max_columns: int = 5
+) -> np.ndarray:
     """Compose labelled clips side by side (a grid of at most ``max_columns``).
 
     Parameters
@@ -79,8 +80,9 @@ def tile_clips(clips: Sequence[tuple[str, np.ndarray, np.ndarray | None]], *, ta
         for i in range(t):
             colour = SYNTH_COLOUR if synth is not None and synth[i] else SOURCE_COLOUR
             out[i, y0 : y0 + LABEL_H, x0 : x0 + cell_w] = colour
-            cv2.putText(out[i], label[:24], (x0 + 3, y0 + LABEL_H - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.4,
-                        (0, 0, 0), 1, cv2.LINE_AA)
+            cv2.putText(
+                out[i], label[:24], (x0 + 3, y0 + LABEL_H - 5), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA
+            )
             out[i, y0 + LABEL_H : y0 + cell_h, x0 : x0 + cell_w] = tile[i]
     return out
 

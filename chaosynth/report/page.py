@@ -81,43 +81,57 @@ def _page(title: str, summary: dict, pictures: list[tuple[str, str]], clips: dic
 
     kind = summary["kind"]
     esc = html.escape
-    facts = [f"input <code>{esc(str(summary.get('input', title)))}</code> ({kind})",
-             f"{summary['frames']} frames; held-out: trained on the first {summary['train_frames']} "
-             f"(fraction {summary['train_fraction']:g}), {summary['test_frames']} predicted",
-             f"long synthesis: {summary['long_frames']} frames",
-             f"in-sample: synthesized from frame {summary['in_sample_start']}, {summary['in_sample_frames']} frames "
-             "compared with the source"]
+    facts = [
+        f"input <code>{esc(str(summary.get('input', title)))}</code> ({kind})",
+        f"{summary['frames']} frames; held-out: trained on the first {summary['train_frames']} "
+        f"(fraction {summary['train_fraction']:g}), {summary['test_frames']} predicted",
+        f"long synthesis: {summary['long_frames']} frames",
+        f"in-sample: synthesized from frame {summary['in_sample_start']}, {summary['in_sample_frames']} frames "
+        "compared with the source",
+    ]
     if summary.get("size"):
         h, w, c = summary["size"]
         facts.insert(1, f"evaluated frames {w}x{h}, {c} channel(s)")
     for p in summary.get("preprocessing") or []:
         facts.append(f"preprocessing: {esc(p)}")
-    parts = [f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>chaosynth evaluate: {esc(title)}</title>",
-             f"<style>{_CSS}</style></head><body>",
-             f"<h1>chaosynth evaluate: {esc(title)}</h1>",
-             "<ul>" + "".join(f"<li>{f}</li>" for f in facts) + "</ul>",
-             "<h2>Summary</h2>", _table_html(summary),
-             "<p>Bold: best held-out / in-sample value in its column.  In-sample figures reward copying: "
-             "a copy of the input scores 0.</p>",
-             '<ul class="notes">' + "".join(f"<li>{esc(n)}</li>" for n in COLUMN_NOTES[kind]) + "</ul>"]
+    parts = [
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>chaosynth evaluate: {esc(title)}</title>",
+        f"<style>{_CSS}</style></head><body>",
+        f"<h1>chaosynth evaluate: {esc(title)}</h1>",
+        "<ul>" + "".join(f"<li>{f}</li>" for f in facts) + "</ul>",
+        "<h2>Summary</h2>",
+        _table_html(summary),
+        "<p>Bold: best held-out / in-sample value in its column.  In-sample figures reward copying: "
+        "a copy of the input scores 0.</p>",
+        '<ul class="notes">' + "".join(f"<li>{esc(n)}</li>" for n in COLUMN_NOTES[kind]) + "</ul>",
+    ]
     errors = summary.get("errors") or {}
     if errors:
-        parts.append("<h3>Failures</h3><ul>" + "".join(
-            f"<li>{esc(m)} {esc(s)}: {esc(msg)}</li>" for m, d in errors.items() for s, msg in d.items()) + "</ul>")
+        parts.append(
+            "<h3>Failures</h3><ul>"
+            + "".join(f"<li>{esc(m)} {esc(s)}: {esc(msg)}</li>" for m, d in errors.items() for s, msg in d.items())
+            + "</ul>"
+        )
     if pictures:
         parts.append("<h2>Pictures</h2>")
         for caption, name in pictures:
-            parts.append(f'<figure><a href="{esc(name)}"><img src="{esc(name)}" alt="{esc(caption)}"></a>'
-                         f"<figcaption>{esc(caption)}</figcaption></figure>")
-    what = {"heldout": "Held-out continuation: the true frames (first tile) and each method",
-            "long": "Long synthesis: the source looped (first tile) and each method's output, source first "
-                    "(orange label: synthesized frames)"}
+            parts.append(
+                f'<figure><a href="{esc(name)}"><img src="{esc(name)}" alt="{esc(caption)}"></a>'
+                f"<figcaption>{esc(caption)}</figcaption></figure>"
+            )
+    what = {
+        "heldout": "Held-out continuation: the true frames (first tile) and each method",
+        "long": "Long synthesis: the source looped (first tile) and each method's output, source first "
+        "(orange label: synthesized frames)",
+    }
     if clips:
         parts.append("<h2>Clips</h2>")
         for key, c in clips.items():
             note = f" (GIF: every {c['gif_step']}th frame)" if c["gif_step"] > 1 else ""
-            parts.append(f'<figure><img src="{c["gif"]}" alt="{esc(what[key])}">'
-                         f'<figcaption>{esc(what[key])}{note}. Full clip: <a href="{c["mp4"]}">{c["mp4"]}</a>'
-                         f"</figcaption></figure>")
+            parts.append(
+                f'<figure><img src="{c["gif"]}" alt="{esc(what[key])}">'
+                f'<figcaption>{esc(what[key])}{note}. Full clip: <a href="{c["mp4"]}">{c["mp4"]}</a>'
+                f"</figcaption></figure>"
+            )
     parts.append('<p>All figures: <a href="summary.json">summary.json</a>.</p></body></html>')
     return "\n".join(parts)

@@ -69,7 +69,6 @@ from chaosynth.texture.seams import cut_mask, feather_weights
 __all__ = ["CoherentParams", "synthesize_coherent"]
 
 
-
 def _bounce(n: int, period: int) -> int:
     """0, 1, ..., period, period - 1, ..., 0, 1, ...: a grid offset that moves a pixel a frame."""
     m = n % (2 * period)
@@ -220,8 +219,20 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 1, got {v!r}")
         if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool):
             raise ParameterError(f"seed: expected an integer, got {self.seed!r}")
-        for name in ("w_pred", "w_seam", "w_switch", "w_share", "w_limit", "soften", "lowpass", "temperature",
-                     "w_junction", "w_jump", "jump_cap", "feather"):
+        for name in (
+            "w_pred",
+            "w_seam",
+            "w_switch",
+            "w_share",
+            "w_limit",
+            "soften",
+            "lowpass",
+            "temperature",
+            "w_junction",
+            "w_jump",
+            "jump_cap",
+            "feather",
+        ):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -231,8 +242,9 @@ class CoherentParams:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
             raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
-        if self.fade is not None and (not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool)
-                                      or self.fade < 0):
+        if self.fade is not None and (
+            not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool) or self.fade < 0
+        ):
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
         for name in ("margin", "hold", "handover"):
             v = getattr(self, name)
@@ -299,8 +311,10 @@ def synthesize_coherent(
     (10, 32, 32, 1)
     """
     if not isinstance(frames, np.ndarray) or frames.ndim != 4 or frames.dtype != np.uint8:
-        raise ParameterError(f"frames: expected a uint8 array (T, H, W, C), got "
-                             f"{getattr(frames, 'dtype', type(frames).__name__)} {getattr(frames, 'shape', '')}")
+        raise ParameterError(
+            f"frames: expected a uint8 array (T, H, W, C), got "
+            f"{getattr(frames, 'dtype', type(frames).__name__)} {getattr(frames, 'shape', '')}"
+        )
     T, H, W, C = frames.shape
     if T < 4:
         raise ParameterError(f"frames: needs at least 4 frames, got shape {frames.shape}")
@@ -354,8 +368,14 @@ def synthesize_coherent(
     src = frames  # uint8; patches are converted as they are used (an HD clip in float32 would be GBs)
     steps = np.array([float(np.mean(np.diagonal(D[i], 1))) * dim for i in range(n_p)])
     steps = np.maximum(steps, 1e-6 + 1e-3 * max(float(steps.max()), 1e-6))
-    pix_step = max(float(np.median([np.mean((src[i + 1, ::2, ::2].astype(np.float32) - src[i, ::2, ::2]) ** 2)
-                                    for i in range(T - 1)])), 1e-6)
+    pix_step = max(
+        float(
+            np.median(
+                [np.mean((src[i + 1, ::2, ::2].astype(np.float32) - src[i, ::2, ::2]) ** 2) for i in range(T - 1)]
+            )
+        ),
+        1e-6,
+    )
     left_of, top_of = _neighbour_index(base, grid)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
@@ -519,8 +539,14 @@ def synthesize_coherent(
                 a = fade_left[i] / (fade + 1.0)
                 piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
                 fade_left[i] -= 1
-            alpha = cut_mask(piece, canvas[y0:y1, x0:x1], region, soften=soft_sigma, exact=p.exact_cuts,
-                             feather_err=p.feather * pix_step)[..., None]
+            alpha = cut_mask(
+                piece,
+                canvas[y0:y1, x0:x1],
+                region,
+                soften=soft_sigma,
+                exact=p.exact_cuts,
+                feather_err=p.feather * pix_step,
+            )[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
             key = (y1 - y0, x1 - x0)

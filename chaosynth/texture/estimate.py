@@ -70,8 +70,14 @@ def _chunk_name(index: int, step: int, n: int, row: int) -> str:
     return f"lag/dimension estimate {index} (series {a}:{b}, image rows {a // row}:{(b - 1) // row + 1})"
 
 
-def estimate_pixel_maps(frames: np.ndarray, *, options: dict | None = None, executor=None,
-                        chunk_pixels: int = CHUNK_PIXELS, in_flight: int | None = None) -> PixelMaps:
+def estimate_pixel_maps(
+    frames: np.ndarray,
+    *,
+    options: dict | None = None,
+    executor=None,
+    chunk_pixels: int = CHUNK_PIXELS,
+    in_flight: int | None = None,
+) -> PixelMaps:
     """Estimate tau and d of every pixel (and colour channel) of ``frames [shape=(T, H, W, C)]``.
 
     The series are cut into chunks of ``chunk_pixels`` in ``frames[t].reshape(-1)``
@@ -113,8 +119,7 @@ def estimate_pixel_maps(frames: np.ndarray, *, options: dict | None = None, exec
         raise ParameterError(f"chunk_pixels: must be >= 1, got {chunk_pixels}")
     opts = dict(options or {})
     tasks = (
-        PixelEstimateTask(i, flat[:, s : s + step].astype(np.float64), opts)
-        for i, s in enumerate(range(0, n, step))
+        PixelEstimateTask(i, flat[:, s : s + step].astype(np.float64), opts) for i, s in enumerate(range(0, n, step))
     )
 
     def fail(index: int, exc: BaseException) -> BaseException:

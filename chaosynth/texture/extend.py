@@ -99,11 +99,20 @@ def extend_clip(
     n_new = total - t
     params = TEXTURE_PARAMS if params is None else params
     # the option named is the batch command's (the only caller that gives a factor)
-    check_texture_memory(frames.shape, n_new, patch=patch, jobs=jobs, method=params.method,
-                         option=f"--frames-factor {factor:g}")
-    new, stats = synthesize_texture(frames, n_new, params=params, patch=patch, overlap=overlap, start=t - 1,
-                                    executor=executor, on_progress=on_progress, on_stage=on_stage)
+    check_texture_memory(
+        frames.shape, n_new, patch=patch, jobs=jobs, method=params.method, option=f"--frames-factor {factor:g}"
+    )
+    new, stats = synthesize_texture(
+        frames,
+        n_new,
+        params=params,
+        patch=patch,
+        overlap=overlap,
+        start=t - 1,
+        executor=executor,
+        on_progress=on_progress,
+        on_stage=on_stage,
+    )
     stats.pop("border_lines", None)
     _, h, w, c = frames.shape
     return new, {"input_frames": t, "output_frames": total, "synthesized_frames": n_new, "size": [h, w, c], **stats}
-

@@ -40,8 +40,18 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 
-__all__ = ["Junction", "LocalModel", "junction", "fit_local_model", "forecast_frames", "forecast_mismatch", "gradient", "gradient_targets",
-           "handover_weights", "match_gradient"]
+__all__ = [
+    "Junction",
+    "LocalModel",
+    "junction",
+    "fit_local_model",
+    "forecast_frames",
+    "forecast_mismatch",
+    "gradient",
+    "gradient_targets",
+    "handover_weights",
+    "match_gradient",
+]
 
 #: Neighbourhood radius, delay vector length and lag of the increment model (measured: BENCHMARKS.md).
 RADIUS = 1
@@ -85,13 +95,22 @@ class LocalModel:
         for j in range(self.dim):
             f = history[-1 - j * self.lag]
             for c in range(x.shape[-1]):
-                inc[..., c] += cv2.filter2D(np.ascontiguousarray(f[..., c]), cv2.CV_32F, self.kernels[c, j],
-                                            borderType=cv2.BORDER_REPLICATE)
+                inc[..., c] += cv2.filter2D(
+                    np.ascontiguousarray(f[..., c]), cv2.CV_32F, self.kernels[c, j], borderType=cv2.BORDER_REPLICATE
+                )
         return np.clip(x + inc, 0.0, 255.0)
 
 
-def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int = RADIUS, dim: int = DIM,
-                    lag: int = LAG, max_samples: int = MAX_SAMPLES, ridge: float = RIDGE) -> LocalModel:
+def fit_local_model(
+    frames: np.ndarray,
+    *,
+    end: int | None = None,
+    radius: int = RADIUS,
+    dim: int = DIM,
+    lag: int = LAG,
+    max_samples: int = MAX_SAMPLES,
+    ridge: float = RIDGE,
+) -> LocalModel:
     """Fit :class:`LocalModel` on ``frames[: end + 1]`` (default all), each colour channel on its own.
 
     Parameters
@@ -153,7 +172,7 @@ def fit_local_model(frames: np.ndarray, *, end: int | None = None, radius: int =
         m = ata[ch]
         # Tikhonov weight relative to the features' variance (not their mean square, which the mean level dominates)
         mean = m[-1, :-1] / rows
-        lam = ridge * max(1e-6, float(np.mean(np.diag(m)[:-1] / rows - mean ** 2))) * rows
+        lam = ridge * max(1e-6, float(np.mean(np.diag(m)[:-1] / rows - mean**2))) * rows
         m[diag, diag] += lam
         coef = np.linalg.solve(m, aty[ch])
         m[diag, diag] -= lam
@@ -187,7 +206,7 @@ def _forecast(frames: np.ndarray, start: int, n: int, model: LocalModel) -> np.n
     out = np.empty((n,) + frames.shape[1:], np.float32)
     for k in range(n):
         history.append(model.step(history))
-        history = history[-(need + 1):]
+        history = history[-(need + 1) :]
         out[k] = history[-1]
     return out
 
@@ -214,8 +233,17 @@ class Junction:
         return match_gradient(w * self.forecast[k] + (1 - w) * canvas, float(self.targets[k]))
 
 
-def junction(frames: np.ndarray, start: int, hold: int, handover: int, *, band: float = BAND,
-             reach: int = REACH, restore_cap: float = RESTORE_CAP, min_keep: float = MIN_KEEP) -> Junction:
+def junction(
+    frames: np.ndarray,
+    start: int,
+    hold: int,
+    handover: int,
+    *,
+    band: float = BAND,
+    reach: int = REACH,
+    restore_cap: float = RESTORE_CAP,
+    min_keep: float = MIN_KEEP,
+) -> Junction:
     """The junction frames after ``start`` and their hand-over schedule.
 
     Junction frame k = the low frequencies (Gaussian, sigma ``band``) of the
@@ -251,6 +279,7 @@ def junction(frames: np.ndarray, start: int, hold: int, handover: int, *, band: 
     fc = forecast_frames(frames, start, n)
     keep = np.ones(n)
     if band > 0 and n:
+
         def low(f: np.ndarray) -> np.ndarray:
             return cv2.GaussianBlur(f, (0, 0), band, borderType=cv2.BORDER_REPLICATE).reshape(f.shape)
 
@@ -288,8 +317,9 @@ def handover_weights(n: int, hold: int, handover: int) -> np.ndarray:
     return np.clip(w, 0.0, 1.0).astype(np.float32)
 
 
-def forecast_mismatch(src: np.ndarray, cand: np.ndarray, box: tuple[int, int, int, int],
-                      target: np.ndarray) -> np.ndarray:
+def forecast_mismatch(
+    src: np.ndarray, cand: np.ndarray, box: tuple[int, int, int, int], target: np.ndarray
+) -> np.ndarray:
     """Mean squared difference of each candidate moment's patch with the forecast, on every other pixel.
 
     Parameters

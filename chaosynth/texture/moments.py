@@ -28,8 +28,15 @@ import numpy as np
 from chaosynth.errors import ParameterError
 from chaosynth.neighbours import pairwise_sq_dists
 
-__all__ = ["auto_patch", "blend_off_palette", "block_mean", "clip_lag_dim", "correlation_length", "default_overlap",
-           "patch_distance_tables"]
+__all__ = [
+    "auto_patch",
+    "blend_off_palette",
+    "block_mean",
+    "clip_lag_dim",
+    "correlation_length",
+    "default_overlap",
+    "patch_distance_tables",
+]
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
@@ -83,8 +90,11 @@ def patch_distance_tables(frames: np.ndarray, boxes, factor: int = 4) -> np.ndar
     t = frames.shape[0]
     out = np.empty((len(boxes), t, t), np.float32)
     for i, (y0, y1, x0, x1) in enumerate(boxes):
-        blk = cv[:, y0 // factor : max(y0 // factor + 1, -(-y1 // factor)),
-                 x0 // factor : max(x0 // factor + 1, -(-x1 // factor))]
+        blk = cv[
+            :,
+            y0 // factor : max(y0 // factor + 1, -(-y1 // factor)),
+            x0 // factor : max(x0 // factor + 1, -(-x1 // factor)),
+        ]
         z = blk.reshape(t, -1)
         out[i] = pairwise_sq_dists(z) / max(1, z.shape[1])  # mean over the state's values
     return out

@@ -79,6 +79,7 @@ class PatchGrid:
         each overlap band (where the blend is 50/50).  A value b means the
         border lies between pixel b-1 and b.
         """
+
         def lines(starts, size):
             out = []
             for a, b in zip(starts[:-1], starts[1:]):
@@ -144,8 +145,9 @@ class Stitcher:
     is 1 and nothing changes.
     """
 
-    def __init__(self, grid: PatchGrid, n_frames: int, channels: int, *, preserve_variance: bool = True,
-                 max_gain: float = 2.0):
+    def __init__(
+        self, grid: PatchGrid, n_frames: int, channels: int, *, preserve_variance: bool = True, max_gain: float = 2.0
+    ):
         self.grid = grid
         self.acc = np.zeros((n_frames, grid.height, grid.width, channels), dtype=np.float32)
         self.wsum = np.zeros((grid.height, grid.width), dtype=np.float64)
@@ -227,8 +229,16 @@ class StreamingStitcher:
         As for :class:`Stitcher`.
     """
 
-    def __init__(self, grid: PatchGrid, n_frames: int, channels: int, *, out: np.ndarray | None = None,
-                 preserve_variance: bool = True, max_gain: float = 2.0):
+    def __init__(
+        self,
+        grid: PatchGrid,
+        n_frames: int,
+        channels: int,
+        *,
+        out: np.ndarray | None = None,
+        preserve_variance: bool = True,
+        max_gain: float = 2.0,
+    ):
         self.grid = grid
         shape = (n_frames, grid.height, grid.width, channels)
         if out is None:

@@ -102,8 +102,9 @@ def patch_failure(index: int, box: tuple[int, int, int, int], exc: BaseException
     return task_failure(f"patch {index} (rows {y0}:{y1}, columns {x0}:{x1})", exc)
 
 
-def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
-                ) -> Iterator[tuple[int, np.ndarray, dict]]:
+def run_patches(
+    tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
+) -> Iterator[tuple[int, np.ndarray, dict]]:
     """Results of :func:`synthesize_patch` over ``tasks``, in task order.
 
     At most ``in_flight`` tasks (default :data:`~chaosynth.executors.IN_FLIGHT_PER_WORKER`
@@ -113,20 +114,30 @@ def run_patches(tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: 
     :func:`patch_failure` (the patch of ``boxes[task.index]``) after
     cancelling the rest.
     """
-    return bounded_map(synthesize_patch, tasks, executor, in_flight=in_flight,
-                       label=lambda pos, task: task.index,
-                       fail=lambda index, exc: patch_failure(index, boxes[index], exc))
+    return bounded_map(
+        synthesize_patch,
+        tasks,
+        executor,
+        in_flight=in_flight,
+        label=lambda pos, task: task.index,
+        fail=lambda index, exc: patch_failure(index, boxes[index], exc),
+    )
 
 
-def pixel_maps_streamed(frames: np.ndarray, *, options: dict, executor=None, chunk_pixels: int | None = None,
-                        in_flight: int | None = None) -> PixelMaps:
+def pixel_maps_streamed(
+    frames: np.ndarray, *, options: dict, executor=None, chunk_pixels: int | None = None, in_flight: int | None = None
+) -> PixelMaps:
     """:func:`chaosynth.texture.estimate.estimate_pixel_maps` (the one pixel-map pass), kept under this name.
 
     ``chunk_pixels=None`` is :data:`chaosynth.texture.estimate.CHUNK_PIXELS`.
     """
-    return estimate_pixel_maps(frames, options=options, executor=executor,
-                               chunk_pixels=CHUNK_PIXELS if chunk_pixels is None else chunk_pixels,
-                               in_flight=in_flight)
+    return estimate_pixel_maps(
+        frames,
+        options=options,
+        executor=executor,
+        chunk_pixels=CHUNK_PIXELS if chunk_pixels is None else chunk_pixels,
+        in_flight=in_flight,
+    )
 
 
 def _merge_hist(acc: list[int], h: list[int]) -> list[int]:
@@ -142,8 +153,12 @@ def _hist_summary(hist: list[int]) -> dict:
         return {"min": None, "median": None, "max": None, "mean": None}
     nz = vals[cnt > 0]
     cum = np.cumsum(cnt) / cnt.sum()
-    return {"min": int(nz.min()), "median": int(vals[np.searchsorted(cum, 0.5)]), "max": int(nz.max()),
-            "mean": float((vals * cnt).sum() / cnt.sum())}
+    return {
+        "min": int(nz.min()),
+        "median": int(vals[np.searchsorted(cum, 0.5)]),
+        "max": int(nz.max()),
+        "mean": float((vals * cnt).sum() / cnt.sum()),
+    }
 
 
 def synthesize_texture(
@@ -238,11 +253,14 @@ def synthesize_texture(
     if params.method == "coherent":
         from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 
-        cp = CoherentParams(patch=patch, overlap=overlap, neighbours=params.neighbours,
-                            lag=params.lags[0] if params.lags and len(params.lags) == 1 else None,
-                            dim=params.dims[0] if params.dims and len(params.dims) == 1 else None)
-        return synthesize_coherent(frames, n_new, params=cp, start=start, on_progress=on_progress,
-                                   on_stage=on_stage)
+        cp = CoherentParams(
+            patch=patch,
+            overlap=overlap,
+            neighbours=params.neighbours,
+            lag=params.lags[0] if params.lags and len(params.lags) == 1 else None,
+            dim=params.dims[0] if params.dims and len(params.dims) == 1 else None,
+        )
+        return synthesize_coherent(frames, n_new, params=cp, start=start, on_progress=on_progress, on_stage=on_stage)
     patch = KERNEL_PATCH if patch is None else int(patch)
     overlap = KERNEL_OVERLAP if overlap is None else int(overlap)
     if params.method != "kernel":
@@ -258,13 +276,28 @@ def synthesize_texture(
         # Pixels are shared by overlapping patches: estimate every pixel once.
         if on_stage:
             on_stage(f"estimating the lag and dimension of {hgt * wid * ch} pixel series")
-        maps = pixel_maps_streamed(frames, executor=executor, options=dict(
-            lags=params.lags, dims=params.dims, max_lag=params.max_lag, max_dim=params.max_dim,
-            dim_method=params.dim_method, fnn_threshold=params.fnn_threshold))
+        maps = pixel_maps_streamed(
+            frames,
+            executor=executor,
+            options=dict(
+                lags=params.lags,
+                dims=params.dims,
+                max_lag=params.max_lag,
+                max_dim=params.max_dim,
+                dim_method=params.dim_method,
+                fnn_threshold=params.fnn_threshold,
+            ),
+        )
     t_est = time.perf_counter() - t0
     tasks = (
-        PatchTask(i, np.ascontiguousarray(frames[:, y0:y1, x0:x1]), n_new, start, params,
-                  None if maps is None else maps.for_box((y0, y1, x0, x1)))
+        PatchTask(
+            i,
+            np.ascontiguousarray(frames[:, y0:y1, x0:x1]),
+            n_new,
+            start,
+            params,
+            None if maps is None else maps.for_box((y0, y1, x0, x1)),
+        )
         for i, (y0, y1, x0, x1) in enumerate(boxes)
     )
     if on_stage:

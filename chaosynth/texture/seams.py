@@ -69,12 +69,21 @@ def smooth_cut(err: np.ndarray, *, sigma: float = 2.0) -> np.ndarray:
 
     e = np.ascontiguousarray(err, dtype=np.float32)
     if e.shape[0] > 1 and sigma > 0:
-        e = np.asarray(cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=sigma, borderType=cv2.BORDER_REPLICATE), np.float32)
+        e = np.asarray(
+            cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=sigma, borderType=cv2.BORDER_REPLICATE), np.float32
+        )
     return np.argmin(e, axis=1).astype(np.int64)
 
 
-def cut_mask(new: np.ndarray, old: np.ndarray, placed: np.ndarray, *, soften: float = 1.0,
-             exact: bool = True, feather_err: float = 0.0) -> np.ndarray:
+def cut_mask(
+    new: np.ndarray,
+    old: np.ndarray,
+    placed: np.ndarray,
+    *,
+    soften: float = 1.0,
+    exact: bool = True,
+    feather_err: float = 0.0,
+) -> np.ndarray:
     """Weight of ``new`` per pixel when it is laid over ``old``.
 
     Parameters

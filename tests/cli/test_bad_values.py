@@ -54,8 +54,9 @@ CONFIGS = [
 def test_config_errors_name_file_table_and_key(clip, tmp_path, text, where, why):
     cfg = tmp_path / "my.toml"
     cfg.write_text(text)
-    r = CliRunner().invoke(main, ["--config", str(cfg), "texture", str(clip), "-n", "30", "-j", "1", "-q",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main, ["--config", str(cfg), "texture", str(clip), "-n", "30", "-j", "1", "-q", "-o", str(tmp_path / "o.avi")]
+    )
     _one_line(r, 2, "my.toml", where, why)
     assert not (tmp_path / "o.avi").exists()
 
@@ -65,8 +66,10 @@ def test_good_config_values_are_used(clip, tmp_path):
 
     cfg = tmp_path / "ok.toml"
     cfg.write_text("[texture]\npatch = 6\noverlap = 2\nlocal-linear = false\nlag = 2\nbandwidth = 1\n")
-    r = CliRunner().invoke(main, ["--config", str(cfg), "texture", str(clip), "-n", "24", "-j", "1", "--json",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main,
+        ["--config", str(cfg), "texture", str(clip), "-n", "24", "-j", "1", "--json", "-o", str(tmp_path / "o.avi")],
+    )
     assert r.exit_code == 0, r.output
     assert json.loads(r.stdout)["patch"] == 6
 
@@ -113,11 +116,13 @@ def test_special_files_are_not_regular_files(tmp_path, kind):
     else:
         path = str(tmp_path / "pipe.avi")
         os.mkfifo(path)
-    for args in (["texture", path, "-n", "30", "-o", str(tmp_path / "o.avi")],
-                 ["series", path, "-n", "5", "-o", str(tmp_path / "o.csv")],
-                 ["analyze", path],
-                 ["evaluate", path],
-                 ["mocap", path, "--asf", path, "-n", "40", "-o", str(tmp_path / "o.amc")]):
+    for args in (
+        ["texture", path, "-n", "30", "-o", str(tmp_path / "o.avi")],
+        ["series", path, "-n", "5", "-o", str(tmp_path / "o.csv")],
+        ["analyze", path],
+        ["evaluate", path],
+        ["mocap", path, "--asf", path, "-n", "40", "-o", str(tmp_path / "o.amc")],
+    ):
         r = CliRunner().invoke(main, args)
         _one_line(r, 1, "not a regular file")
     assert sorted(p.name for p in tmp_path.iterdir()) == (["pipe.avi"] if kind == "fifo" else [])
@@ -148,7 +153,8 @@ def test_series_readers_print_no_stray_warnings(tmp_path, recwarn):
 def test_config_that_is_a_fifo_is_refused_not_read(clip, tmp_path):
     fifo = tmp_path / "cfg.toml"
     os.mkfifo(fifo)  # reading it would block for ever
-    r = CliRunner().invoke(main, ["--config", str(fifo), "texture", str(clip), "-n", "30", "-q",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main, ["--config", str(fifo), "texture", str(clip), "-n", "30", "-q", "-o", str(tmp_path / "o.avi")]
+    )
     _one_line(r, 2, "cfg.toml", "not a regular file")
     assert not (tmp_path / "o.avi").exists()

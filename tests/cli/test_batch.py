@@ -41,7 +41,11 @@ def run(*args):
 
 
 def status_lines(r):
-    return {ln.split("] ", 1)[1].split(":", 1)[0]: ln.split(": ", 1)[1] for ln in r.stdout.splitlines() if ln.startswith("[")}
+    return {
+        ln.split("] ", 1)[1].split(":", 1)[0]: ln.split(": ", 1)[1]
+        for ln in r.stdout.splitlines()
+        if ln.startswith("[")
+    }
 
 
 def test_bad_file_fails_alone_then_done_files_are_skipped(folder, tmp_path):
@@ -97,8 +101,9 @@ def test_batch_output_is_the_texture_output(folder, tmp_path):
     out = tmp_path / "out"
     assert run(folder, "-o", out, "--pattern", "a.*", "--frames-factor", "2", "-j", "1", "-q").exit_code == 0
     single = tmp_path / "single.avi"
-    r = CliRunner().invoke(main, ["texture", str(folder / "a.avi"), "--frames", str(2 * N), "-o", str(single),
-                                  "-j", "1", "-q"])
+    r = CliRunner().invoke(
+        main, ["texture", str(folder / "a.avi"), "--frames", str(2 * N), "-o", str(single), "-j", "1", "-q"]
+    )
     assert r.exit_code == 0, r.output
     assert np.array_equal(read_video(out / "a.synth.avi").frames, read_video(single).frames)
 

@@ -58,7 +58,9 @@ def test_series_npy_and_univariate_and_lag_lists(runner, tmp_path):
     inp = tmp_path / "tri.npy"
     np.save(inp, x)
     out = tmp_path / "out.npy"
-    r = runner.invoke(main, ["series", str(inp), "--steps", "20", "-o", str(out), "--univariate", "--lag", "3,4", "--dim", "3"])
+    r = runner.invoke(
+        main, ["series", str(inp), "--steps", "20", "-o", str(out), "--univariate", "--lag", "3,4", "--dim", "3"]
+    )
     assert r.exit_code == 0, r.output
     assert np.load(out).shape == (220, 2)
 
@@ -129,7 +131,9 @@ def test_config_file_sets_defaults_and_flags_win(runner, sine_csv, tmp_path):
     assert r.exit_code == 0, r.output
     obj = json.loads(r.stdout)
     assert obj["steps"] == 7 and obj["neighbours"] == 3
-    r = runner.invoke(main, ["--config", str(cfg), "series", str(sine_csv), "-o", str(out), "--json", "--force", "--steps", "4"])
+    r = runner.invoke(
+        main, ["--config", str(cfg), "series", str(sine_csv), "-o", str(out), "--json", "--force", "--steps", "4"]
+    )
     assert json.loads(r.stdout)["steps"] == 4
 
 
@@ -150,8 +154,9 @@ def test_series_select_skill_reports_both_choices(runner, tmp_path):
     assert "held-out error" in r.stderr
     assert obj["neighbours"] == sel["skill"]["neighbours"] and obj["bandwidth"] == sel["skill"]["bandwidth"]
     # the MI/FNN choice on request, reported as such
-    r = runner.invoke(main, ["series", str(inp), "--steps", "10", "-o", str(out), "--force", "--json",
-                             "--select", "mi-fnn"])
+    r = runner.invoke(
+        main, ["series", str(inp), "--steps", "10", "-o", str(out), "--force", "--json", "--select", "mi-fnn"]
+    )
     obj = json.loads(r.stdout)
     assert obj["select"] == "mi-fnn" and "selection" not in obj
     assert obj["channels"][0]["lag"] == sel["mi_fnn"]["lags"][0]
@@ -173,13 +178,18 @@ def test_analyze_select_skill_table_and_json(runner, samples):
     r = runner.invoke(main, ["analyze", str(samples / "laser.dat"), "--select", "skill", "--json"])
     obj = json.loads(r.stdout)
     ch = obj["channels"][0]
-    assert ch["skill_lag"] == obj["selection"]["skill"]["lags"][0] and ch["lag"] == obj["selection"]["mi_fnn"]["lags"][0]
+    assert (
+        ch["skill_lag"] == obj["selection"]["skill"]["lags"][0] and ch["lag"] == obj["selection"]["mi_fnn"]["lags"][0]
+    )
 
 
-@pytest.mark.parametrize("args, expect", [
-    (["--select", "skill", "--lag", "3"], "do not also give --lag"),
-    (["--select", "skill", "--method", "last"], "needs --method kernel"),
-])
+@pytest.mark.parametrize(
+    "args, expect",
+    [
+        (["--select", "skill", "--lag", "3"], "do not also give --lag"),
+        (["--select", "skill", "--method", "last"], "needs --method kernel"),
+    ],
+)
 def test_select_option_errors(runner, sine_csv, tmp_path, args, expect):
     r = runner.invoke(main, ["series", str(sine_csv), "--steps", "5", "-o", str(tmp_path / "o.csv"), *args])
     assert r.exit_code == 1 and expect in r.stderr and len(r.stderr.strip().splitlines()) == 1

@@ -27,8 +27,24 @@ def test_jobs_1_and_2_give_the_same_bytes(small_clip, tmp_path, ext):
     blobs = []
     for i, jobs in enumerate([1, 2, 2]):
         out = tmp_path / f"o{i}{ext}"
-        r = CliRunner().invoke(main, ["texture", str(small_clip), "-n", "40", "--patch", "8", "--overlap", "2",
-                                      "-j", str(jobs), "-q", "-o", str(out)])
+        r = CliRunner().invoke(
+            main,
+            [
+                "texture",
+                str(small_clip),
+                "-n",
+                "40",
+                "--patch",
+                "8",
+                "--overlap",
+                "2",
+                "-j",
+                str(jobs),
+                "-q",
+                "-o",
+                str(out),
+            ],
+        )
         assert r.exit_code == 0, r.output
         blobs.append(out.read_bytes())
     assert blobs[0] == blobs[1] == blobs[2]

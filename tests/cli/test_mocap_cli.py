@@ -113,8 +113,10 @@ def test_json_is_strict(runner, walk_dir, tmp_path):
     assert "NaN" not in r.stdout and "Infinity" not in r.stdout
     obj = json.loads(r.stdout)
     assert obj["held_out"]["methods"]["multivariate"]["angle_deg"][2] is None  # 1 s is beyond the held-out third
-    assert obj["held_out"]["methods"]["zero-velocity"]["angle_deg"][1] > obj["held_out"]["methods"][
-        "multivariate"]["angle_deg"][1]
+    assert (
+        obj["held_out"]["methods"]["zero-velocity"]["angle_deg"][1]
+        > obj["held_out"]["methods"]["multivariate"]["angle_deg"][1]
+    )
 
 
 def test_univariate_and_start(runner, walk_dir, tmp_path):

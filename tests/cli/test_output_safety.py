@@ -59,18 +59,29 @@ def test_texture_into_a_folder_of_user_files(workdir, tmp_path):
     other = tmp_path / "other"
     shutil.copytree(workdir / "photos", other)
     before = _snapshot(other)
-    _refused(["texture", workdir / "clip.avi", "-n", 30, "-o", other, "--force", "-q"], other, before,
-             "did not write")
+    _refused(["texture", workdir / "clip.avi", "-n", 30, "-o", other, "--force", "-q"], other, before, "did not write")
 
 
 def test_texture_into_the_input_folder_or_dot(workdir, monkeypatch):
     before = _snapshot(workdir)
     clip = workdir / "clip.avi"
     _refused(["texture", clip, "-n", 30, "-o", workdir, "--force"], workdir, before, "holds the input")
-    _refused(["texture", "clip.avi", "-n", 30, "-o", ".", "--force"], workdir, before, "current folder",
-             cwd=workdir, monkeypatch=monkeypatch)
-    _refused(["texture", "clip.avi", "-n", 30, "-o", "photos", "--force"], workdir, before, "did not write",
-             cwd=workdir, monkeypatch=monkeypatch)
+    _refused(
+        ["texture", "clip.avi", "-n", 30, "-o", ".", "--force"],
+        workdir,
+        before,
+        "current folder",
+        cwd=workdir,
+        monkeypatch=monkeypatch,
+    )
+    _refused(
+        ["texture", "clip.avi", "-n", 30, "-o", "photos", "--force"],
+        workdir,
+        before,
+        "did not write",
+        cwd=workdir,
+        monkeypatch=monkeypatch,
+    )
     # the input itself, and a folder named like a video
     _refused(["texture", clip, "-n", 30, "-o", clip, "--force"], workdir, before, "is the input")
 
@@ -121,18 +132,33 @@ def test_mocap_positions_output_onto_a_folder(workdir, tmp_path):
     dest.mkdir()
     (dest / "keep.txt").write_bytes(b"keep")
     before = _snapshot(dest)
-    _refused(["mocap", workdir / "sine.csv", "--positions", "-n", 300, "-o", dest, "--force"], dest, before,
-                      "is a (directory|folder)")
+    _refused(
+        ["mocap", workdir / "sine.csv", "--positions", "-n", 300, "-o", dest, "--force"],
+        dest,
+        before,
+        "is a (directory|folder)",
+    )
 
 
 def test_evaluate_report_onto_the_inputs_folder(workdir, monkeypatch):
     before = _snapshot(workdir)
-    _refused(["evaluate", workdir / "sine.csv", "--report", workdir, "--force", "-q"], workdir, before,
-             "holds the input")
-    _refused(["evaluate", workdir / "sine.csv", "--report", workdir / "photos", "--force", "-q"], workdir, before,
-             "did not write")
-    _refused(["evaluate", "sine.csv", "--report", ".", "--force", "-q"], workdir, before, "current folder",
-             cwd=workdir, monkeypatch=monkeypatch)
+    _refused(
+        ["evaluate", workdir / "sine.csv", "--report", workdir, "--force", "-q"], workdir, before, "holds the input"
+    )
+    _refused(
+        ["evaluate", workdir / "sine.csv", "--report", workdir / "photos", "--force", "-q"],
+        workdir,
+        before,
+        "did not write",
+    )
+    _refused(
+        ["evaluate", "sine.csv", "--report", ".", "--force", "-q"],
+        workdir,
+        before,
+        "current folder",
+        cwd=workdir,
+        monkeypatch=monkeypatch,
+    )
 
 
 def test_series_and_analyze_outputs_onto_folders(workdir):

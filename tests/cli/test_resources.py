@@ -50,11 +50,11 @@ def test_texture_frames_over_the_available_memory(clip, tmp_path, one_gb):
     assert 1000 < fit < 20_000_000
     # what it says fits does fit the estimate
     need = resources.texture_memory(20, 16, 16, 1, fit, patch=None, workers=1, method="coherent")
-    assert need <= 1024**3 < resources.texture_memory(20, 16, 16, 1, fit + 10, patch=None, workers=1,
-                                                      method="coherent")
+    assert need <= 1024**3 < resources.texture_memory(20, 16, 16, 1, fit + 10, patch=None, workers=1, method="coherent")
     # the kernel method's estimate (per-patch workers) is its own
-    r = CliRunner().invoke(main, ["texture", str(clip), "-n", "2000000", "-j", "1", "--method", "kernel",
-                                  "-o", str(tmp_path / "o.avi")])
+    r = CliRunner().invoke(
+        main, ["texture", str(clip), "-n", "2000000", "-j", "1", "--method", "kernel", "-o", str(tmp_path / "o.avi")]
+    )
     err = _one_line(r, "--frames 2000000", "1 GB is available", "at most about")
     fit = int(err.split("at most about ")[1].split()[0])
     assert resources.texture_memory(20, 16, 16, 1, fit, patch=25, workers=1) <= 1024**3
@@ -76,8 +76,9 @@ def test_series_steps_and_auto(tmp_path, one_gb):
 
 
 def test_mocap_and_evaluate(tmp_path, clip):
-    r = CliRunner().invoke(main, ["mocap", str(SAMPLES / "07_01.amc"), "-n", str(10**15),
-                                  "-o", str(tmp_path / "o.amc")])
+    r = CliRunner().invoke(
+        main, ["mocap", str(SAMPLES / "07_01.amc"), "-n", str(10**15), "-o", str(tmp_path / "o.amc")]
+    )
     _one_line(r, f"--frames {10**15}")
     r = CliRunner().invoke(main, ["evaluate", str(clip), "--length", "1e30", "-q"])
     _one_line(r, "--length 1e+30")
@@ -88,8 +89,10 @@ def test_batch_clip_too_long_fails_alone(tmp_path, clip, one_gb):
     src.mkdir()
     clip.rename(src / "a.avi")
     # the per-patch kernel method holds its forecasts per worker: 9000x a clip does not fit in 1 GB
-    r = CliRunner().invoke(main, ["batch", str(src), "-o", str(tmp_path / "out"), "--frames-factor", "9000", "-j", "1",
-                                  "--method", "kernel"])
+    r = CliRunner().invoke(
+        main,
+        ["batch", str(src), "-o", str(tmp_path / "out"), "--frames-factor", "9000", "-j", "1", "--method", "kernel"],
+    )
     assert r.exit_code == 1 and "a.avi: failed: --frames-factor 9000" in r.stdout, r.output
 
 
@@ -117,9 +120,16 @@ def test_available_memory_follows_rlimit():
     import subprocess
     import sys
 
-    code = ("import resource; from chaosynth.resources import available_memory, _vm_kb; "
-            "resource.setrlimit(resource.RLIMIT_AS, (_vm_kb('VmSize') + 300 * 2**20, resource.RLIM_INFINITY)); "
-            "print(available_memory())")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
-                         env={**__import__("os").environ, "PYTHONPATH": str(SAMPLES.parent)})
+    code = (
+        "import resource; from chaosynth.resources import available_memory, _vm_kb; "
+        "resource.setrlimit(resource.RLIMIT_AS, (_vm_kb('VmSize') + 300 * 2**20, resource.RLIM_INFINITY)); "
+        "print(available_memory())"
+    )
+    out = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**__import__("os").environ, "PYTHONPATH": str(SAMPLES.parent)},
+    )
     assert 250 * 2**20 < int(out.stdout) <= 300 * 2**20

@@ -15,8 +15,9 @@ def test_mocap_scheduler_local_same_bytes(samples, tmp_path):
     outs = []
     for i, extra in enumerate([[], ["--scheduler", "local"]]):
         out = tmp_path / f"m{i}.amc"
-        r = CliRunner().invoke(main, ["mocap", str(samples / "07_01.amc"), "--frames", "400", "-o", str(out), "-q",
-                                      *extra])
+        r = CliRunner().invoke(
+            main, ["mocap", str(samples / "07_01.amc"), "--frames", "400", "-o", str(out), "-q", *extra]
+        )
         assert r.exit_code == 0, r.output
         outs.append(out.read_bytes())
     assert outs[0] == outs[1]

@@ -57,9 +57,28 @@ def clip(tmp_path_factory):
 def _start(clip, out):
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
     proc = subprocess.Popen(
-        [sys.executable, "-m", "chaosynth.cli.main", "texture", str(clip), "-n", "100000", "-j", "2",
-         "--patch", "16", "--overlap", "4", "-o", str(out)],
-        stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, env=env, start_new_session=True,
+        [
+            sys.executable,
+            "-m",
+            "chaosynth.cli.main",
+            "texture",
+            str(clip),
+            "-n",
+            "100000",
+            "-j",
+            "2",
+            "--patch",
+            "16",
+            "--overlap",
+            "4",
+            "-o",
+            str(out),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        env=env,
+        start_new_session=True,
     )
     lines = []
     for line in proc.stderr:

@@ -35,8 +35,14 @@ def test_sine_at_a_quarter_period_unfolds_in_two_dimensions(period):
 def test_channels_are_estimated_independently():
     rng = np.random.default_rng(5)
     t = np.arange(1200)
-    x = np.column_stack([_sine(1200, 40, noise=0.1, seed=5), np.full(1200, 2.0), np.sin(2 * np.pi * t / 25) ** 3,
-                         rng.standard_normal(1200).cumsum()])
+    x = np.column_stack(
+        [
+            _sine(1200, 40, noise=0.1, seed=5),
+            np.full(1200, 2.0),
+            np.sin(2 * np.pi * t / 25) ** 3,
+            rng.standard_normal(1200).cumsum(),
+        ]
+    )
     est = estimate_embedding(x)
     for j in range(x.shape[1]):
         one = estimate_embedding(x[:, j : j + 1])
@@ -65,14 +71,17 @@ def test_defaults_and_constant_channels():
     assert constant_channels(x).tolist() == [True, False, True]
 
 
-@pytest.mark.parametrize(("kwargs", "needle"), [
-    (dict(lags=[1, 2]), "lags: give one value or one per channel"),
-    (dict(dims=0), "dims: every value must be >= 1"),
-    (dict(dim_method="pca"), "dim_method"),
-    (dict(max_dim=0), "max_dim"),
-    (dict(max_lag=1), "max_lag"),
-    (dict(max_lag=98), "max_lag"),
-])
+@pytest.mark.parametrize(
+    ("kwargs", "needle"),
+    [
+        (dict(lags=[1, 2]), "lags: give one value or one per channel"),
+        (dict(dims=0), "dims: every value must be >= 1"),
+        (dict(dim_method="pca"), "dim_method"),
+        (dict(max_dim=0), "max_dim"),
+        (dict(max_lag=1), "max_lag"),
+        (dict(max_lag=98), "max_lag"),
+    ],
+)
 def test_bad_options_name_themselves(kwargs, needle):
     with pytest.raises(ParameterError, match=needle):
         estimate_embedding(np.column_stack([_sine(100, 9)] * 3), **kwargs)

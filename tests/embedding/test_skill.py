@@ -43,15 +43,17 @@ def test_tuning_k_and_h_and_the_predictor_option_agree(lorenz):
     sel = select_by_skill(lorenz, n_origins=6, lag_factors=(), dim_offsets=(), tune_kh=True)
     assert len(sel.table) == 1 + 3 * 4 - 1  # base, then the K x H grid without the default pair
     assert sel.score <= sel.base_score
-    m = make_predictor("kernel", select="skill", select_options=dict(n_origins=6, lag_factors=(), dim_offsets=(),
-                                                                      tune_kh=True)).fit(lorenz)
+    m = make_predictor(
+        "kernel", select="skill", select_options=dict(n_origins=6, lag_factors=(), dim_offsets=(), tune_kh=True)
+    ).fit(lorenz)
     assert m.selection_.score == sel.score
     assert (m.neighbours_, m.bandwidth_) == (sel.neighbours, sel.bandwidth)
     summ = m.summary()  # what callers read: the same choice
     assert summ.selection is m.selection_ and (summ.neighbours, summ.bandwidth) == (sel.neighbours, sel.bandwidth)
     assert summ.estimate.lags.tolist() == sel.estimate.lags.tolist()
-    direct = make_predictor("kernel", estimate=sel.estimate, neighbours=sel.neighbours,
-                            bandwidth=sel.bandwidth).fit(lorenz)
+    direct = make_predictor("kernel", estimate=sel.estimate, neighbours=sel.neighbours, bandwidth=sel.bandwidth).fit(
+        lorenz
+    )
     np.testing.assert_array_equal(m.forecast(30), direct.forecast(30))
 
 

@@ -66,8 +66,16 @@ def test_video_json_shape(video_json, small_clip):
         assert h["mse"]["1"] <= 255**2 and 0 <= h["ssim"]["all"] <= 1
         assert isinstance(h["valid_time"], int) and 0 <= h["valid_time"] <= 13
         long = out["long"][m]
-        for key in ("std_ratio_min", "mean_drift_max", "saturation_excess", "jump_count_above_max",
-                    "near_copy_fraction", "spectrum_ratio", "histogram_ratio", "seam_ratio_change"):
+        for key in (
+            "std_ratio_min",
+            "mean_drift_max",
+            "saturation_excess",
+            "jump_count_above_max",
+            "near_copy_fraction",
+            "spectrum_ratio",
+            "histogram_ratio",
+            "seam_ratio_change",
+        ):
             assert key in long
         assert long["n_synth"] == 60 - 40
         for key in ("grain", "grain_first", "seam_score", "structure_ratio", "off_palette"):
@@ -102,8 +110,18 @@ def test_report_folder(small_clip, tmp_path):
     out = json.loads(res.stdout)
     assert out["report"] == str(rep / "report.html")
     names = {p.name for p in rep.iterdir()}
-    assert {"report.html", "summary.json", "heldout_errors.png", "heldout_frames.png", "long_stats.png",
-            "heldout.mp4", "heldout.gif", "long.mp4", "long.gif", "long_contact_sheet.png"} <= names
+    assert {
+        "report.html",
+        "summary.json",
+        "heldout_errors.png",
+        "heldout_frames.png",
+        "long_stats.png",
+        "heldout.mp4",
+        "heldout.gif",
+        "long.mp4",
+        "long.gif",
+        "long_contact_sheet.png",
+    } <= names
     for png in rep.glob("*.png"):
         assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     page = (rep / "report.html").read_text()
@@ -135,8 +153,18 @@ def test_bad_inputs(small_clip, tmp_path):
 
 
 def test_mocap_json_shape(samples):
-    res = _run("evaluate", samples / "07_01.amc", "--methods", "kernel,last", "--max-frames", "150",
-               "--length", "1.5", "--json", "-q")
+    res = _run(
+        "evaluate",
+        samples / "07_01.amc",
+        "--methods",
+        "kernel,last",
+        "--max-frames",
+        "150",
+        "--length",
+        "1.5",
+        "--json",
+        "-q",
+    )
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["kind"] == "mocap" and out["skeleton"].endswith("07.asf")  # CMU subject prefix
@@ -158,8 +186,18 @@ def test_mocap_missing_skeleton(tmp_path, samples):
 
 
 def test_series_json(samples):
-    res = _run("evaluate", samples / "laser.dat", "--methods", "kernel,last", "--max-frames", "600",
-               "--length", "1.5", "--json", "-q")
+    res = _run(
+        "evaluate",
+        samples / "laser.dat",
+        "--methods",
+        "kernel,last",
+        "--max-frames",
+        "600",
+        "--length",
+        "1.5",
+        "--json",
+        "-q",
+    )
     assert res.exit_code == 0, res.output
     out = json.loads(res.stdout)
     assert out["kind"] == "series" and out["train_frames"] == 402
@@ -188,8 +226,11 @@ def test_prepare_frames_says_what_it_did():
     f = np.arange(10 * 8 * 12, dtype=np.uint8).reshape(10, 8, 12, 1)
     out, notes = E.prepare_frames(f, crop=(0, 2, 8, 8), downscale=2, max_frames=6)
     assert out.shape == (6, 4, 4, 1)
-    assert notes == ["first 6 of 10 frames", "cropped to rows 0..7, columns 2..9 (8x8)",
-                     "downscaled 2x by 2x2 block means to 4x4"]
+    assert notes == [
+        "first 6 of 10 frames",
+        "cropped to rows 0..7, columns 2..9 (8x8)",
+        "downscaled 2x by 2x2 block means to 4x4",
+    ]
     assert out[0, 0, 0, 0] == round(f[0, 0:2, 2:4, 0].mean())
     with pytest.raises(ParameterError, match="inside"):
         E.prepare_frames(f, crop=(0, 0, 9, 4))
@@ -199,8 +240,13 @@ def test_evaluate_video_known_answers(rng):
     # a clip of period 8 trained on 24 frames: looping the training part continues it exactly
     base = rng.integers(0, 255, size=(8, 16, 16, 1)).astype(np.uint8)
     frames = np.concatenate([base] * 5)
-    ev = E.evaluate_video(frames, {"loop": PredictParams(method="loop"), "last": PredictParams(method="last")},
-                          train_fraction=0.6, length=1.5, keep_outputs=True)
+    ev = E.evaluate_video(
+        frames,
+        {"loop": PredictParams(method="loop"), "last": PredictParams(method="last")},
+        train_fraction=0.6,
+        length=1.5,
+        keep_outputs=True,
+    )
     assert ev.summary["train_frames"] == 24
     s = ev.summary
     assert s["heldout"]["loop"]["mse"]["all"] == 0.0 and s["heldout"]["loop"]["valid_time"] == s["test_frames"]
@@ -223,6 +269,8 @@ def test_kernel_settings_come_from_the_texture_command_and_its_config(small_clip
     assert kernel["standardize"] == "none"
     cfg = tmp_path / "c.toml"
     cfg.write_text("[texture]\nneighbours = 3\n")
-    res = _run("--config", cfg, "evaluate", path, "--methods", "kernel", "--length", "1.5", "--jobs", "1", "--json", "-q")
+    res = _run(
+        "--config", cfg, "evaluate", path, "--methods", "kernel", "--length", "1.5", "--jobs", "1", "--json", "-q"
+    )
     assert res.exit_code == 0, res.output
     assert json.loads(res.stdout)["methods"]["kernel"]["neighbours"] == 3

@@ -61,10 +61,18 @@ def test_plan_checks_and_split():
     assert s["kind"] == "toy" and s["train_frames"] == 67 and s["test_frames"] == 33
     assert s["horizons"] == ["1", "3", "all"] and s["in_sample_frames"] == 100 - 34 - 1
     assert list(s["methods"]) == ["exact", "off2"]
-    assert s["methods"]["exact"]["method"] == "last" and set(s["methods"]["exact"]) == {"method", "n_components", "seed"}
+    assert s["methods"]["exact"]["method"] == "last" and set(s["methods"]["exact"]) == {
+        "method",
+        "n_components",
+        "seed",
+    }
     # the long output is at least n + margin frames
-    assert plan("toy", 100, _methods(), train_fraction=0.67, length=1.001, horizons=HORIZONS, min_train=12,
-                long_margin=9).n_long == 109
+    assert (
+        plan(
+            "toy", 100, _methods(), train_fraction=0.67, length=1.001, horizons=HORIZONS, min_train=12, long_margin=9
+        ).n_long
+        == 109
+    )
     with pytest.raises(ParameterError, match="at least one method"):
         plan("toy", 100, {}, train_fraction=0.67, length=2, horizons=HORIZONS, min_train=12)
     with pytest.raises(ParameterError, match="PredictParams"):
@@ -87,8 +95,15 @@ def test_run_protocols_on_a_toy_kind_gives_the_known_errors():
     pl = plan("toy", 10, _methods(), train_fraction=0.6, length=1.5, horizons=HORIZONS, min_train=2)
     heldout, long, in_sample = _toy(truth, calls)
     ev = Evaluation("toy", pl.summary, truth, truth)
-    out = run_protocols(ev, pl.methods, heldout=heldout, long=long, in_sample=in_sample,
-                        on_progress=lambda label, d, t: progress.append((label, d, t)), keep_outputs=True)
+    out = run_protocols(
+        ev,
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+        on_progress=lambda label, d, t: progress.append((label, d, t)),
+        keep_outputs=True,
+    )
     assert out is ev
     s = ev.summary
     # forecast = truth + offset: the squared error is offset^2 at every horizon
@@ -100,10 +115,22 @@ def test_run_protocols_on_a_toy_kind_gives_the_known_errors():
             assert s[sec][m]["seconds"] >= 0
     assert s["errors"] == {}
     # order: every protocol of one method, then the next method; one progress label per protocol
-    assert calls == [("heldout", "last"), ("long", "last"), ("in_sample", "last"),
-                     ("heldout", "loop"), ("long", "loop"), ("in_sample", "loop")]
-    assert [p[0] for p in progress] == ["held-out exact", "long exact", "in-sample exact",
-                                        "held-out off2", "long off2", "in-sample off2"]
+    assert calls == [
+        ("heldout", "last"),
+        ("long", "last"),
+        ("in_sample", "last"),
+        ("heldout", "loop"),
+        ("long", "loop"),
+        ("in_sample", "loop"),
+    ]
+    assert [p[0] for p in progress] == [
+        "held-out exact",
+        "long exact",
+        "in-sample exact",
+        "held-out off2",
+        "long off2",
+        "in-sample off2",
+    ]
     np.testing.assert_array_equal(ev.heldout["off2"], truth + 2)
     np.testing.assert_array_equal(ev.curves["off2"]["mse"], np.full(4, 4.0))
     assert ev.long["exact"].shape == (5, 3) and ev.in_sample["exact"].shape == (2, 3)
@@ -121,24 +148,40 @@ def test_run_protocols_records_a_failed_protocol_and_goes_on():
         return {"level": 0.0}, truth
 
     pl = plan("toy", 10, _methods(), train_fraction=0.6, length=1.5, horizons=HORIZONS, min_train=2)
-    ev = run_protocols(Evaluation("toy", pl.summary, truth, truth), pl.methods, heldout=heldout, long=long,
-                       in_sample=in_sample, keep_outputs=True)
+    ev = run_protocols(
+        Evaluation("toy", pl.summary, truth, truth),
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+        keep_outputs=True,
+    )
     s = ev.summary
     assert s["long"]["off2"] is None and s["errors"] == {"off2": {"long": "too short for a loop"}}
     assert "off2" not in ev.long and "exact" in ev.long
     assert s["in_sample"]["off2"]["mse"] == 4.0  # the next protocol still ran
     # without keep_outputs nothing is kept, the figures are the same
-    ev2 = run_protocols(Evaluation("toy", plan("toy", 10, _methods(), train_fraction=0.6, length=1.5,
-                                               horizons=HORIZONS, min_train=2).summary, truth, truth),
-                        pl.methods, heldout=heldout, long=long, in_sample=in_sample)
+    ev2 = run_protocols(
+        Evaluation(
+            "toy",
+            plan("toy", 10, _methods(), train_fraction=0.6, length=1.5, horizons=HORIZONS, min_train=2).summary,
+            truth,
+            truth,
+        ),
+        pl.methods,
+        heldout=heldout,
+        long=long,
+        in_sample=in_sample,
+    )
     assert ev2.heldout == {} and ev2.long == {} and ev2.curves.keys() == {"exact", "off2"}
 
     def broken(p, stage):
         raise RuntimeError("a bug, not a bad input")
 
     with pytest.raises(RuntimeError):
-        run_protocols(Evaluation("toy", pl.summary, truth, truth), pl.methods, heldout=broken, long=long,
-                      in_sample=in_sample)
+        run_protocols(
+            Evaluation("toy", pl.summary, truth, truth), pl.methods, heldout=broken, long=long, in_sample=in_sample
+        )
 
 
 def test_evaluate_series_on_a_ramp_gives_the_persistence_errors():

@@ -26,8 +26,13 @@ from hypothesis import HealthCheck, given, settings, strategies as st
 from chaosynth.errors import ChaosynthError
 
 EXAMPLES = int(os.environ.get("CHAOSYNTH_FUZZ_EXAMPLES", "25"))
-FUZZ = settings(max_examples=EXAMPLES, deadline=timedelta(seconds=5),
-                derandomize="CHAOSYNTH_FUZZ_EXAMPLES" not in os.environ, suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large], database=None)
+FUZZ = settings(
+    max_examples=EXAMPLES,
+    deadline=timedelta(seconds=5),
+    derandomize="CHAOSYNTH_FUZZ_EXAMPLES" not in os.environ,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    database=None,
+)
 OUTCOMES: collections.Counter = collections.Counter()
 
 
@@ -75,15 +80,18 @@ def _cleanup(p: Path) -> None:
 
 # --------------------------------------------------------------------------- mutations
 
+
 def _mutations(base: bytes):
     """Truncations, byte flips, overwritten runs and spliced-in junk of ``base``."""
     n = len(base)
     trunc = st.integers(0, n).map(lambda k: base[:k])
     flips = st.lists(st.tuples(st.integers(0, n - 1), st.integers(1, 255)), min_size=1, max_size=8).map(
-        lambda fl: bytes(_flip(base, fl)))
+        lambda fl: bytes(_flip(base, fl))
+    )
     header = st.tuples(st.integers(0, min(n - 1, 300)), st.binary(min_size=1, max_size=16)).map(
-        lambda t: base[: t[0]] + t[1] + base[t[0] + len(t[1]):])
-    splice = st.tuples(st.integers(0, n), st.binary(max_size=64)).map(lambda t: base[: t[0]] + t[1] + base[t[0]:])
+        lambda t: base[: t[0]] + t[1] + base[t[0] + len(t[1]) :]
+    )
+    splice = st.tuples(st.integers(0, n), st.binary(max_size=64)).map(lambda t: base[: t[0]] + t[1] + base[t[0] :])
     return st.one_of(trunc, flips, header, splice)
 
 
@@ -98,17 +106,43 @@ def _flip(base: bytes, flips) -> bytearray:
 
 _token = st.one_of(
     st.floats(allow_nan=True, allow_infinity=True, width=64).map(repr),
-    st.integers(-10**20, 10**20).map(str),
-    st.sampled_from(["", " ", "nan", "inf", "-inf", "1e400", "1_000", "0x10", "a", "x.y", '"1.5"', "1,5", "\t", "#",
-                     "1e", "+", "--1", "１", "1.5 ", " 2"]),
+    st.integers(-(10**20), 10**20).map(str),
+    st.sampled_from(
+        [
+            "",
+            " ",
+            "nan",
+            "inf",
+            "-inf",
+            "1e400",
+            "1_000",
+            "0x10",
+            "a",
+            "x.y",
+            '"1.5"',
+            "1,5",
+            "\t",
+            "#",
+            "1e",
+            "+",
+            "--1",
+            "１",
+            "1.5 ",
+            " 2",
+        ]
+    ),
     st.text(max_size=6),
 )
 _table = st.lists(st.lists(_token, min_size=1, max_size=4), min_size=0, max_size=12)
 
 
 @FUZZ
-@given(rows=_table, header=st.booleans(), sep=st.sampled_from([",", " ", "\t", ";"]),
-       ext=st.sampled_from([".csv", ".txt", ".dat"]))
+@given(
+    rows=_table,
+    header=st.booleans(),
+    sep=st.sampled_from([",", " ", "\t", ";"]),
+    ext=st.sampled_from([".csv", ".txt", ".dat"]),
+)
 def test_series_text_tables(rows, header, sep, ext):
     from chaosynth.io.series import read_series
 
@@ -136,8 +170,15 @@ def test_series_random_bytes(data, ext):
 
 
 @FUZZ
-@given(rows=st.lists(st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=2, max_size=2),
-                     min_size=1, max_size=30), header=st.booleans(), csv=st.booleans())
+@given(
+    rows=st.lists(
+        st.lists(st.floats(allow_nan=False, allow_infinity=False, width=64), min_size=2, max_size=2),
+        min_size=1,
+        max_size=30,
+    ),
+    header=st.booleans(),
+    csv=st.booleans(),
+)
 def test_series_fast_parser_gives_the_exact_parser_values(rows, header, csv):
     """numpy's parser (fast path) and the exact parser agree on every table both read."""
     import chaosynth.io.series as S
@@ -160,6 +201,7 @@ def test_series_fast_parser_gives_the_exact_parser_values(rows, header, csv):
 
 
 # --------------------------------------------------------------------------- NPY
+
 
 def _npy_bytes(arr) -> bytes:
     buf = io.BytesIO()
@@ -185,8 +227,10 @@ def test_npy_mutated(data):
 
 
 @FUZZ
-@given(dtype=st.sampled_from(["f8", "f4", "f2", "i8", "u1", "i2", "c16", "c8", "?", "U3", "S2", "O", "M8[s]", "m8[s]"]),
-       shape=st.lists(st.integers(0, 5), min_size=0, max_size=3))
+@given(
+    dtype=st.sampled_from(["f8", "f4", "f2", "i8", "u1", "i2", "c16", "c8", "?", "U3", "S2", "O", "M8[s]", "m8[s]"]),
+    shape=st.lists(st.integers(0, 5), min_size=0, max_size=3),
+)
 def test_npy_dtypes_and_shapes(dtype, shape):
     from chaosynth.io.series import read_series
 
@@ -213,13 +257,51 @@ consistent = false
 pull = 1.0
 """
 
-_names = st.sampled_from(["patch", "overlap", "bandwidth", "neighbours", "neighbors", "kernel", "jobs", "lag",
-                          "consistent", "local-linear", "pull", "frames", "fps", "gray", "crf", "x", ""])
-_values = st.one_of(st.integers(-10**30, 10**30).map(str), st.floats(width=64).map(repr),
-                    st.sampled_from(["true", "false", '"gaussian"', '"x"', "[1, 2]", "{a = 1}", "1e400", "nan",
-                                     "-inf", "1979-05-27", '""', "[]", "3.7"]))
-_tables = st.sampled_from(["texture", "series", "mocap", "evaluate", "batch", "analyze", "textur", "render",
-                           "texture.sub", ""])
+_names = st.sampled_from(
+    [
+        "patch",
+        "overlap",
+        "bandwidth",
+        "neighbours",
+        "neighbors",
+        "kernel",
+        "jobs",
+        "lag",
+        "consistent",
+        "local-linear",
+        "pull",
+        "frames",
+        "fps",
+        "gray",
+        "crf",
+        "x",
+        "",
+    ]
+)
+_values = st.one_of(
+    st.integers(-(10**30), 10**30).map(str),
+    st.floats(width=64).map(repr),
+    st.sampled_from(
+        [
+            "true",
+            "false",
+            '"gaussian"',
+            '"x"',
+            "[1, 2]",
+            "{a = 1}",
+            "1e400",
+            "nan",
+            "-inf",
+            "1979-05-27",
+            '""',
+            "[]",
+            "3.7",
+        ]
+    ),
+)
+_tables = st.sampled_from(
+    ["texture", "series", "mocap", "evaluate", "batch", "analyze", "textur", "render", "texture.sub", ""]
+)
 
 
 @FUZZ
@@ -264,6 +346,7 @@ def test_config_mutated(data):
 
 # --------------------------------------------------------------------------- video containers
 
+
 def _valid_video(ext: str) -> bytes:
     from chaosynth.io.video import write_video
 
@@ -302,6 +385,7 @@ def test_video_containers_mutated(videos, ext):
 
 # --------------------------------------------------------------------------- PNG folders
 
+
 def _png(arr) -> bytes:
     import imageio.v3 as iio
 
@@ -318,9 +402,14 @@ _PNGS = {
 
 
 @FUZZ
-@given(files=st.lists(st.tuples(st.sampled_from(sorted(_PNGS)), st.one_of(st.none(), st.integers(0, 60),
-                                                                         st.binary(min_size=1, max_size=8))),
-                      max_size=5))
+@given(
+    files=st.lists(
+        st.tuples(
+            st.sampled_from(sorted(_PNGS)), st.one_of(st.none(), st.integers(0, 60), st.binary(min_size=1, max_size=8))
+        ),
+        max_size=5,
+    )
+)
 def test_png_folders(files):
     from chaosynth.io.video import read_video
 
@@ -331,7 +420,7 @@ def test_png_folders(files):
             if isinstance(damage, int):
                 data = data[:damage]  # truncated
             elif isinstance(damage, bytes):
-                data = data[:20] + damage + data[20 + len(damage):]  # header bytes overwritten
+                data = data[:20] + damage + data[20 + len(damage) :]  # header bytes overwritten
             (d / f"frame_{i:03d}.png").write_bytes(data)
         clip = _outcome("png-folder", lambda: read_video(d))
         if clip is not None:

@@ -23,8 +23,15 @@ def _limited(args, cwd):
         resource.setrlimit(resource.RLIMIT_AS, (LIMIT, LIMIT))
 
     env = {**os.environ, "PYTHONPATH": str(REPO) + os.pathsep + os.environ.get("PYTHONPATH", "")}
-    return subprocess.run([sys.executable, "-m", "chaosynth.cli.main", *map(str, args)], preexec_fn=pre,
-                          capture_output=True, text=True, env=env, cwd=cwd, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "chaosynth.cli.main", *map(str, args)],
+        preexec_fn=pre,
+        capture_output=True,
+        text=True,
+        env=env,
+        cwd=cwd,
+        timeout=120,
+    )
 
 
 @pytest.mark.skipif(not sys.platform.startswith("linux"), reason="RLIMIT_AS semantics are Linux's")

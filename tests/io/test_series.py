@@ -52,13 +52,16 @@ def test_fast_and_exact_parsers_agree(tmp_path, rng):
     assert np.array_equal(fast.values, x) and np.array_equal(exact.values, x)
 
 
-@pytest.mark.parametrize(("name", "text", "needle"), [
-    ("ragged.txt", "1 2\n3 4\n5\n", "line 3: expected 2 values, got 1"),
-    ("word.csv", "a,b\n1,2\n3,oops\n", "line 3: 'oops' in b is not a number"),
-    ("nan.txt", "1 2\n3 nan\n", "NaN or infinite value at row 2, column x1"),
-    ("empty.txt", "# nothing\n\n", "no data rows"),
-    ("head.csv", "a,b\n", "has a header but no data rows"),
-])
+@pytest.mark.parametrize(
+    ("name", "text", "needle"),
+    [
+        ("ragged.txt", "1 2\n3 4\n5\n", "line 3: expected 2 values, got 1"),
+        ("word.csv", "a,b\n1,2\n3,oops\n", "line 3: 'oops' in b is not a number"),
+        ("nan.txt", "1 2\n3 nan\n", "NaN or infinite value at row 2, column x1"),
+        ("empty.txt", "# nothing\n\n", "no data rows"),
+        ("head.csv", "a,b\n", "has a header but no data rows"),
+    ],
+)
 def test_bad_text_names_the_line(tmp_path, name, text, needle):
     (tmp_path / name).write_text(text)
     with pytest.raises(InputError, match=needle):

@@ -315,7 +315,10 @@ def test_truncated_written_file(tmp_path, rng, name):
 
 def test_truncated_real_clips(tmp_path, samples, shared_data):
     sources = [samples / "tree.avi"]
-    for rel in ("dynamic-textures/gpeyre-siims2014/fire5_exemplar.avi", "dynamic-textures/dyntex-clips/571c110_flag.avi"):
+    for rel in (
+        "dynamic-textures/gpeyre-siims2014/fire5_exemplar.avi",
+        "dynamic-textures/dyntex-clips/571c110_flag.avi",
+    ):
         if (shared_data / rel).exists():
             sources.append(shared_data / rel)
     for src in sources:

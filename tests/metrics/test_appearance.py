@@ -226,8 +226,17 @@ def test_appearance_report_gathers_every_figure_json_safe(rng):
     src, syn = v[:30], v[30:]
     rep = M.appearance_report(src, syn)
     json.dumps(rep, allow_nan=False)
-    for key in ("grain", "grain_first", "seam_score", "seam_score_columns", "seam_score_rows",
-                "structure_ratio", "structure_synth", "structure_source", "off_palette"):
+    for key in (
+        "grain",
+        "grain_first",
+        "seam_score",
+        "seam_score_columns",
+        "seam_score_rows",
+        "structure_ratio",
+        "structure_synth",
+        "structure_source",
+        "off_palette",
+    ):
         assert key in rep
     assert rep["grain"] == pytest.approx(M.grain(src, syn)["grain"])
     assert rep["seam_score"] == pytest.approx(M.seam_score(src, syn)["seam_score"])

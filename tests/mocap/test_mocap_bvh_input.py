@@ -97,8 +97,11 @@ def _write_hand(path, motion, *, crlf=False, sep=" "):
 def _reference_fk(motion):
     """Joint positions of HAND by scipy (intrinsic Euler in channel order), independent of chaosynth."""
     joints = {  # name: (parent, offset, channels)
-        "Hips": (None, [10.5, 92.0, -3.25], ["Zrotation", "Yrotation", "Xrotation", "Xposition", "Yposition",
-                                             "Zposition"]),  # fmt: skip
+        "Hips": (
+            None,
+            [10.5, 92.0, -3.25],
+            ["Zrotation", "Yrotation", "Xrotation", "Xposition", "Yposition", "Zposition"],
+        ),  # fmt: skip
         "Spine": ("Hips", [0, 12, 0], ["Xrotation", "Yrotation", "Zrotation"]),
         "Head": ("Spine", [0, 30, 2], ["Yposition", "Yrotation", "Xrotation", "Zrotation"]),
         "LeftLeg": ("Hips", [9, -5, 0], ["Zrotation", "Yrotation", "Xrotation"]),
@@ -325,10 +328,14 @@ def _find(lines, text):
         (lambda ls: ls[:-3] + [" ".join(ls[-3].split()[:-1])] + ls[-2:], "motion line has 24 values, expected 25"),
         (lambda ls: [ln for ln in ls if ln.strip() != "MOTION"], "expected 'MOTION' after the hierarchy"),
         (lambda ls: ls[: _find(ls, "MOTION")], "no MOTION section"),
-        (lambda ls: [("Frames: 0" if ln.startswith("Frames:") else ln) for ln in ls][: _find(ls, "Frame Time") + 1],
-         "Frames: 0"),
-        (lambda ls: ls[:4] + [ls[4].replace("Xrotation", "Xrotashun")] + ls[5:],
-         "unknown channel 'Xrotashun' of joint 'Hips'"),
+        (
+            lambda ls: [("Frames: 0" if ln.startswith("Frames:") else ln) for ln in ls][: _find(ls, "Frame Time") + 1],
+            "Frames: 0",
+        ),
+        (
+            lambda ls: ls[:4] + [ls[4].replace("Xrotation", "Xrotashun")] + ls[5:],
+            "unknown channel 'Xrotashun' of joint 'Hips'",
+        ),
         (lambda ls: ls[:-5] + [ls[-5].replace(ls[-5].split()[3], "abc", 1)] + ls[-4:], "value 'abc' is not a number"),
         (lambda ls: ls[:-5] + [ls[-5].replace(ls[-5].split()[3], "nan", 1)] + ls[-4:], "NaN or infinite"),
     ],

@@ -261,8 +261,19 @@ def test_every_shared_walk_meets_the_long_synthesis_targets(shared_data, trial):
     r = long_synthesis_report(skel, walk.values, out, fps=walk.fps, detrend=MOCAP_DETREND,
                               limits=observed_limits(skel, walk.values))  # fmt: skip
     failed = [k for k, ok in r["passed"].items() if not ok]
-    assert not failed, (failed, {k: r[k] for k in ("skating_synth", "skating_source", "std_ratio_min",
-                                                     "std_ratio_fail_fraction", "channel_jump_ratio")})
+    assert not failed, (
+        failed,
+        {
+            k: r[k]
+            for k in (
+                "skating_synth",
+                "skating_source",
+                "std_ratio_min",
+                "std_ratio_fail_fraction",
+                "channel_jump_ratio",
+            )
+        },
+    )
 
 
 def test_fit_series_applies_the_kernels_loop_rule():
@@ -276,6 +287,9 @@ def test_fit_series_applies_the_kernels_loop_rule():
     period = dominant_period(x, fps)
     assert summ.loop_period == period and abs(period - 132) < 3
     assert (summ.no_stall, summ.stall_window, summ.stall_memory) == (
-        True, loop_window(period, summ.attractor_rows), summ.layout.span + 1)
+        True,
+        loop_window(period, summ.attractor_rows),
+        summ.layout.span + 1,
+    )
     plain = fit_series(x, MOCAP_PARAMS, {"max_span_fraction": 0.03}, fps=fps).summary()
     assert plain.loop_period is None and plain.stall_window == MOCAP_PARAMS.build().stall_window

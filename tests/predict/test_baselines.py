@@ -266,9 +266,7 @@ def test_noise_free_lds_continues_sinusoids(rng):
     # (the Doretto model has no intercept: a biased mean is not linear dynamics)
     t = np.arange(300)
     w1, w2 = 2 * np.pi * 3 / 100, 2 * np.pi * 7 / 100
-    sources = np.column_stack(
-        [np.cos(w1 * t), np.sin(w1 * t + 0.4), 0.5 * np.cos(w2 * t + 1.0), 0.5 * np.sin(w2 * t)]
-    )
+    sources = np.column_stack([np.cos(w1 * t), np.sin(w1 * t + 0.4), 0.5 * np.cos(w2 * t + 1.0), 0.5 * np.sin(w2 * t)])
     x = sources @ rng.standard_normal((4, 20)) + 3.0
     train, future = x[:100], x[100:]
     for name in ("lds-noisefree", "lds-det"):

@@ -99,9 +99,20 @@ def test_santa_fe_laser_beats_persistence(samples):
         assert np.sqrt(np.mean(np.square(err[h]))) < 0.6 * np.sqrt(np.mean(np.square(pers[h])))
 
 
-@pytest.mark.parametrize("option, value", [("univariate", "no"), ("consistent", 1), ("auto", "yes"),
-                                           ("branch", None), ("local_linear", "false"), ("no_stall", 0.0),
-                                           ("dim_method", "kennel"), ("seed", -1), ("seed", 1.5)])
+@pytest.mark.parametrize(
+    "option, value",
+    [
+        ("univariate", "no"),
+        ("consistent", 1),
+        ("auto", "yes"),
+        ("branch", None),
+        ("local_linear", "false"),
+        ("no_stall", 0.0),
+        ("dim_method", "kennel"),
+        ("seed", -1),
+        ("seed", 1.5),
+    ],
+)
 def test_kernel_options_are_checked_alike(option, value):
     from chaosynth.errors import ParameterError
     from chaosynth.predict import make_predictor
@@ -220,8 +231,9 @@ def test_loop_option_equals_the_old_post_fit_rewrite():
     ps = plain.summary()
     win = loop_window(period, ps.attractor_rows)
     assert win is not None and ps.attractor_rows > win + ps.neighbours
-    rewritten = make_predictor("kernel", **dict(opts, no_stall=True, stall_window=win,
-                                                stall_memory=ps.layout.span + 1)).fit(x)
+    rewritten = make_predictor(
+        "kernel", **dict(opts, no_stall=True, stall_window=win, stall_memory=ps.layout.span + 1)
+    ).fit(x)
     fa, fb = looped.forecast(800), rewritten.forecast(800)
     assert fa.tobytes() == fb.tobytes()
     summ = looped.summary()
@@ -295,8 +307,9 @@ def test_consistent_rows_are_delayed_copies_and_free_rows_are_not():
     fc, ff = cons.forecast(30), free.forecast(30)
     mean = x.mean()
     # consistent: every state row is (f[i-2], f[i-1], f[i]) of the forecast itself
-    np.testing.assert_allclose(cons.trajectory_[2:], np.column_stack([fc[:-2, 0], fc[1:-1, 0], fc[2:, 0]]) - mean,
-                               atol=1e-12)
+    np.testing.assert_allclose(
+        cons.trajectory_[2:], np.column_stack([fc[:-2, 0], fc[1:-1, 0], fc[2:, 0]]) - mean, atol=1e-12
+    )
     # free (the paper's iteration): the newest coordinate is the forecast, the older ones are predicted too
     np.testing.assert_allclose(free.trajectory_[:, -1], ff[:, 0] - mean, atol=1e-12)
     older = np.column_stack([ff[:-2, 0], ff[1:-1, 0]]) - mean

@@ -17,8 +17,9 @@ def series_eval():
 
     t = np.arange(160)
     x = np.stack([np.sin(2 * np.pi * t / 20.0), np.cos(2 * np.pi * t / 13.0)], axis=1)
-    return evaluate_series(x, {"last": PredictParams(method="last"), "loop": PredictParams(method="loop")},
-                           length=1.5, keep_outputs=True)
+    return evaluate_series(
+        x, {"last": PredictParams(method="last"), "loop": PredictParams(method="loop")}, length=1.5, keep_outputs=True
+    )
 
 
 def test_series_report_folder(series_eval, tmp_path):

@@ -25,8 +25,9 @@ def series_summary():
 
     t = np.arange(160)
     x = np.sin(2 * np.pi * t / 20.0)[:, None]
-    ev = evaluate_series(x, {"last": PredictParams(method="last"), "loop": PredictParams(method="loop")},
-                         length=1.5, keep_outputs=True)
+    ev = evaluate_series(
+        x, {"last": PredictParams(method="last"), "loop": PredictParams(method="loop")}, length=1.5, keep_outputs=True
+    )
     return ev.summary
 
 

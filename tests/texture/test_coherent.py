@@ -63,9 +63,21 @@ def test_random_noise_video_is_not_replayed():
     assert near_copies(clip, new)["fraction"] <= 0.5
 
 
-@pytest.mark.parametrize("bad", [dict(patch=0), dict(patch=10, overlap=10), dict(w_seam=-1), dict(share_cap=1.0),
-                                 dict(neighbours=0), dict(lag=True), dict(soften=float("nan")),
-                                 dict(w_jump=-1), dict(jump_cap=float("inf")), dict(fade_needed="yes")])
+@pytest.mark.parametrize(
+    "bad",
+    [
+        dict(patch=0),
+        dict(patch=10, overlap=10),
+        dict(w_seam=-1),
+        dict(share_cap=1.0),
+        dict(neighbours=0),
+        dict(lag=True),
+        dict(soften=float("nan")),
+        dict(w_jump=-1),
+        dict(jump_cap=float("inf")),
+        dict(fade_needed="yes"),
+    ],
+)
 def test_bad_settings_name_the_setting(bad):
     with pytest.raises(ParameterError) as err:
         CoherentParams(**bad)
@@ -113,15 +125,15 @@ def test_cut_mask_feathers_a_band_where_no_cut_fits():
     placed[:, :6] = True  # a left band of 6 columns
     old = np.zeros((12, 12, 3), np.float32)
     bright = np.full((12, 12, 3), 200.0, np.float32)  # differs from what is placed everywhere
-    step = cut_mask(bright, old, placed, soften=0, feather_err=200.0 ** 2)  # error 200^2 per channel: at the threshold
-    ramp = cut_mask(bright, old, placed, soften=0, feather_err=100.0 ** 2)  # above twice it
+    step = cut_mask(bright, old, placed, soften=0, feather_err=200.0**2)  # error 200^2 per channel: at the threshold
+    ramp = cut_mask(bright, old, placed, soften=0, feather_err=100.0**2)  # above twice it
     assert set(np.unique(step[:, :6])) <= {0.0, 1.0}
     row = ramp[5, :7]
     assert np.allclose(row[:6], (np.arange(6) + 0.5) / 6) and row[6] == 1.0  # a ramp across the whole band
     same = cut_mask(old + 1, old, placed, soften=0, feather_err=2.0)  # error under the threshold: unchanged
     assert np.array_equal(same, cut_mask(old + 1, old, placed, soften=0))
     sliver = np.ones((12, 12), bool)[:, :5]  # a band over the whole of a 5-column patch keeps what is placed
-    m = cut_mask(bright[:, :5], old[:, :5], sliver, soften=0, feather_err=50.0 ** 2)
+    m = cut_mask(bright[:, :5], old[:, :5], sliver, soften=0, feather_err=50.0**2)
     assert (m == 0).all()
 
 
@@ -150,16 +162,23 @@ def test_block_mean_and_correlation_length():
     coarse = np.stack([cv2.GaussianBlur(rng.normal(size=(64, 64)), (0, 0), 5.0) for _ in range(20)])[..., None]
     lf, lc = correlation_length(fine), correlation_length(coarse)
     assert max(lf) < min(lc)
-    assert auto_patch((127 + 300 * fine).clip(0, 255).astype(np.uint8))[0] <= auto_patch(
-        (127 + 3000 * coarse).clip(0, 255).astype(np.uint8))[0]
+    assert (
+        auto_patch((127 + 300 * fine).clip(0, 255).astype(np.uint8))[0]
+        <= auto_patch((127 + 3000 * coarse).clip(0, 255).astype(np.uint8))[0]
+    )
 
 
 def test_smooth_cut_finds_a_straight_cheap_column():
     err = np.ones((20, 9))
     err[:, 6] = 0.0
     assert (smooth_cut(err) == 6).all()
-    m = cut_mask(np.zeros((20, 9, 1), np.float32), np.zeros((20, 9, 1), np.float32),
-                 np.ones((20, 9), bool) & (np.arange(9) < 8)[None, :], soften=0, exact=False)
+    m = cut_mask(
+        np.zeros((20, 9, 1), np.float32),
+        np.zeros((20, 9, 1), np.float32),
+        np.ones((20, 9), bool) & (np.arange(9) < 8)[None, :],
+        soften=0,
+        exact=False,
+    )
     assert m.shape == (20, 9)
 
 

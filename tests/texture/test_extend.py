@@ -28,7 +28,9 @@ def test_extend_clip_is_synthesize_texture_from_the_last_frame():
     assert timings and set(timings) <= set(summary)
     head = {"input_frames": 20, "output_frames": 30, "synthesized_frames": 10, "size": [24, 24, 1]}
     assert {k: v for k, v in summary.items() if k not in timings} == {
-        **head, **{k: v for k, v in stats.items() if k not in timings}}
+        **head,
+        **{k: v for k, v in stats.items() if k not in timings},
+    }
     assert "border_lines" not in summary
 
 

@@ -8,7 +8,11 @@ from chaosynth.texture.patches import PatchGrid, split, stitch
 
 @settings(max_examples=50, deadline=None)
 @given(
-    st.integers(1, 70), st.integers(1, 70), st.integers(2, 30), st.integers(0, 12), st.sampled_from([1, 3]),
+    st.integers(1, 70),
+    st.integers(1, 70),
+    st.integers(2, 30),
+    st.integers(0, 12),
+    st.sampled_from([1, 3]),
     st.integers(0, 2**31 - 1),
 )
 def test_split_then_stitch_is_identity(h, w, patch, overlap, c, seed):
@@ -17,7 +21,7 @@ def test_split_then_stitch_is_identity(h, w, patch, overlap, c, seed):
     grid = PatchGrid(h, w, patch=patch, overlap=overlap)
     parts = split(frames, grid)
     covered = np.zeros((h, w), dtype=int)
-    for (y0, y1, x0, x1) in grid.boxes():
+    for y0, y1, x0, x1 in grid.boxes():
         covered[y0:y1, x0:x1] += 1
     assert covered.min() >= 1  # every pixel, edges included, belongs to a patch
     back = stitch([p.astype(np.float32) for p in parts], grid)

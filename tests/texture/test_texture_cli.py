@@ -152,8 +152,22 @@ def test_config_presets_load(gray_clip, tmp_path):
     configs = Path(__file__).resolve().parents[2] / "configs"
     for name in ("default.toml", "paper.toml", "fast.toml"):
         out = tmp_path / f"{name}.avi"
-        r = CliRunner().invoke(main, ["--config", str(configs / name), "texture", str(gray_clip), "--frames", "45",
-                                      "-o", str(out), "--jobs", "1", "--json"])
+        r = CliRunner().invoke(
+            main,
+            [
+                "--config",
+                str(configs / name),
+                "texture",
+                str(gray_clip),
+                "--frames",
+                "45",
+                "-o",
+                str(out),
+                "--jobs",
+                "1",
+                "--json",
+            ],
+        )
         assert r.exit_code == 0, (name, r.output)
         summary = json.loads(r.stdout)
         assert summary["method"] == ("kernel" if name == "paper.toml" else "coherent")
@@ -182,7 +196,9 @@ def test_default_is_coherent_and_kernel_is_reachable(gray_clip, tmp_path):
     res = read_video(out).frames
     assert res.shape[0] == 45 and (res[: src.shape[0]] == src[:45]).all()  # the input part is the input
     out2 = tmp_path / "k.avi"
-    r = CliRunner().invoke(main, ["texture", str(gray_clip), "--frames", "45", "-o", str(out2), "--json",
-                                  "--method", "kernel", "--jobs", "1"])
+    r = CliRunner().invoke(
+        main,
+        ["texture", str(gray_clip), "--frames", "45", "-o", str(out2), "--json", "--method", "kernel", "--jobs", "1"],
+    )
     assert r.exit_code == 0, r.output
     assert json.loads(r.stdout)["method"] == "kernel" and json.loads(r.stdout)["patch"] == 25
