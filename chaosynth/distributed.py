@@ -180,12 +180,14 @@ class DaskExecutor(cf.Executor):
 
     @property
     def max_workers(self) -> int:
+        """Worker threads in the cluster now (1 if the scheduler cannot be reached)."""
         try:
             return max(1, sum(self.client.nthreads().values()))
         except Exception:  # pragma: no cover - scheduler gone
             return 1
 
     def submit(self, fn, /, *args, **kwargs):
+        """Submit ``fn(*args, **kwargs)`` to the cluster; returns its future."""
         import dask
 
         # A task is one patch or one chunk of pixel series: several MB for long
@@ -194,9 +196,11 @@ class DaskExecutor(cf.Executor):
             return self._inner.submit(fn, *args, **kwargs)
 
     def map(self, fn, *iterables, timeout=None, chunksize=1):
+        """Map ``fn`` over ``iterables`` on the cluster (``chunksize`` is ignored)."""
         return self._inner.map(fn, *iterables, timeout=timeout)
 
     def shutdown(self, wait=True, *, cancel_futures=False):
+        """Shut the cluster executor down (without waiting when ``cancel_futures``)."""
         self._inner.shutdown(wait=wait and not cancel_futures)
 
 

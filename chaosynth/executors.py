@@ -59,6 +59,7 @@ class SerialExecutor(cf.Executor):
     max_workers = 1
 
     def submit(self, fn, /, *args, **kwargs):
+        """Run ``fn(*args, **kwargs)`` now; returns a done future holding its result or exception."""
         fut: cf.Future = cf.Future()
         try:
             fut.set_result(fn(*args, **kwargs))
@@ -67,6 +68,7 @@ class SerialExecutor(cf.Executor):
         return fut
 
     def map(self, fn, *iterables, timeout=None, chunksize=1):
+        """Lazy built-in ``map`` in the calling thread (``timeout`` and ``chunksize`` are ignored)."""
         return map(fn, *iterables)
 
 

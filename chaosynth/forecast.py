@@ -48,8 +48,11 @@ class SeriesForecast:
 
 
 def default_select(params: PredictParams, n_samples: int) -> str:
-    """The lag/dimension selection when none is given: skill, unless lags or dimensions are fixed,
-    the model is a baseline or the series too short to hold a part out (then mi-fnn)."""
+    """The lag/dimension selection when none is given.
+
+    Skill, unless lags or dimensions are fixed, the model is a baseline or the
+    series too short to hold a part out (then mi-fnn).
+    """
     from chaosynth.embedding.skill import SERIES_SELECT, enough_samples
 
     fixed = params.lags is not None or params.dims is not None

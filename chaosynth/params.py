@@ -44,6 +44,7 @@ class PredictParams:
     seed: int = MODEL["seed"]
 
     def kernel_options(self) -> dict[str, Any]:
+        """These settings as :class:`~chaosynth.predict.kernel.KernelPredictor` keyword arguments (without ``method`` and ``n_components``)."""
         d = asdict(self)
         for k in ("method", "n_components"):
             d.pop(k)

@@ -67,6 +67,7 @@ def positive_int(value: Any, name: str, *, minimum: int = 1) -> int:
 
 
 def positive_float(value: Any, name: str) -> float:
+    """``value`` as a float; :class:`ParameterError` unless it is a positive finite number."""
     try:
         fv = float(value)
     except (TypeError, ValueError):

@@ -1,0 +1,1 @@
+"""Command-line interface (click): one module per command, plus the options, config and signal handling they share."""

@@ -1,4 +1,6 @@
-"""What several commands share: which kind an input is, where its skeleton is, reading a series for a model,
+"""What several commands share.
+
+Which kind an input is, where its skeleton is, reading a series for a model,
 and the series commands' lag/dimension selection (``--select``, ``--tune-kh``).
 
 Command modules (``cli/<command>.py``) import from here and from :mod:`chaosynth.cli.options`, never from
@@ -39,8 +41,11 @@ def input_kind(path: Path) -> str:
 
 
 def find_skeleton(amc: Path) -> Path:
-    """The ASF beside ``amc``: same stem (``walk.amc`` -> ``walk.asf``), or the CMU
-    subject prefix (``07_01.amc`` -> ``07.asf``)."""
+    """The ASF beside ``amc``.
+
+    Same stem (``walk.amc`` -> ``walk.asf``), or the CMU subject prefix
+    (``07_01.amc`` -> ``07.asf``).
+    """
     tried = [amc.with_suffix(".asf")]
     m = re.match(r"^(.+?)_[^_]+$", amc.stem)
     if m:

@@ -24,6 +24,7 @@ class ConfigError(click.UsageError):
     """A bad --config file: shown as one ``Error: ...`` line, exit code 2."""
 
     def show(self, file=None) -> None:
+        """Print the error as one ``Error: ...`` line on stderr (or ``file``)."""
         click.echo(f"Error: {self.format_message()}", err=True, file=file)
 
 

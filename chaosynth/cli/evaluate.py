@@ -62,8 +62,11 @@ def parse_methods(value: str | None, kind: str = "video") -> list[str]:
 
 
 def command_defaults(ctx: click.Context | None, name: str) -> dict:
-    """Model option defaults of the command ``name`` (:func:`chaosynth.presets.command_defaults`),
-    updated by its --config table (already checked against that command's options)."""
+    """Model option defaults of the command ``name``.
+
+    :func:`chaosynth.presets.command_defaults`, updated by its --config table
+    (already checked against that command's options).
+    """
     out = presets.command_defaults(name)
     root = ctx.find_root() if ctx is not None else None
     if root is not None and root.default_map:
@@ -208,7 +211,7 @@ def command(
 
     Each method uses the defaults of the command that would synthesize INPUT
     (texture, mocap or series), including their --config tables.
-    """
+    """  # noqa: D301 - click needs the real \b (backspace) character to keep a paragraph unwrapped
     from chaosynth import evaluate as E
     from chaosynth.io.atomic import check_output
 

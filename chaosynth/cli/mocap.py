@@ -33,6 +33,7 @@ from chaosynth.jsonsafe import jsonable as _plain  # noqa: E402
 
 
 def default_output(inp: Path, suffix: str) -> Path:
+    """The default output path: ``<stem>.synth<suffix>`` beside ``inp``."""
     return inp.with_name(f"{inp.stem}.synth{suffix}")
 
 

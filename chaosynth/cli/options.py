@@ -33,6 +33,7 @@ class FiniteFloat(click.FloatRange):
     """A float option that refuses ``nan`` and ``inf`` (and, like FloatRange, values out of range) at parsing."""
 
     def convert(self, value, param, ctx):
+        """Parse ``value`` as a float; fail on ``nan``/``inf``, then apply the range check."""
         rv = click.FLOAT.convert(value, param, ctx)
         if not math.isfinite(rv):
             self.fail(f"{value!r} is not a finite number", param, ctx)
@@ -223,6 +224,7 @@ def emit_json(obj) -> None:
 
 
 def info(msg: str, quiet: bool) -> None:
+    """Print ``msg`` on stderr unless ``quiet``."""
     if not quiet:
         click.echo(msg, err=True)
 
@@ -236,6 +238,7 @@ class Progress:
         self._done = 0
 
     def __call__(self, done: int, total: int) -> None:
+        """Advance the bar to ``done`` of ``total`` (created at the first call; nothing if quiet)."""
         if self.quiet:
             return
         if self._bar is None:
@@ -245,6 +248,7 @@ class Progress:
         self._done = done
 
     def close(self) -> None:
+        """Finish and remove the bar, if one was shown."""
         if self._bar is not None:
             self._bar.__exit__(None, None, None)
             self._bar = None

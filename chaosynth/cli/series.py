@@ -1,5 +1,7 @@
-"""``chaosynth series``: forecast a multivariate series jointly (reads, calls
-:func:`chaosynth.forecast.forecast_series`, writes, prints)."""
+"""``chaosynth series``: forecast a multivariate series jointly.
+
+Reads, calls :func:`chaosynth.forecast.forecast_series`, writes, prints.
+"""
 
 from __future__ import annotations
 

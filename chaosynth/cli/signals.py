@@ -30,10 +30,12 @@ class Terminated(KeyboardInterrupt):
 
     @property
     def exit_code(self) -> int:
+        """The shell's exit code for the signal: ``128 + signum``."""
         return 128 + self.signum
 
     @property
     def message(self) -> str:
+        """``'interrupted'`` for SIGINT, else ``'terminated by SIG...'``."""
         if self.signum == signal.SIGINT:
             return "interrupted"
         return f"terminated by {signal.Signals(self.signum).name}"

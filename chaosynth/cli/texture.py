@@ -29,6 +29,7 @@ MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
 
 
 def default_output(inp: Path) -> Path:
+    """The default output path beside ``inp``: ``<dir>.synth`` for a folder, else ``<stem>.synth<suffix>``."""
     if inp.is_dir():
         return inp.with_name(inp.name + ".synth")
     return inp.with_name(f"{inp.stem}.synth{inp.suffix}")

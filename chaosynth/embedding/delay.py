@@ -50,6 +50,7 @@ class DelayLayout:
 
     @property
     def n_channels(self) -> int:
+        """Number of channels ``C``."""
         return int(self.lags.size)
 
     @property
@@ -90,6 +91,7 @@ class DelayLayout:
         return np.concatenate([[0], np.cumsum(self.dims)[:-1]]).astype(np.int64)
 
     def n_rows(self, n_samples: int) -> int:
+        """Number of delay vectors (rows) from ``n_samples`` samples: ``n_samples - S``."""
         return int(n_samples) - self.span
 
 

@@ -152,7 +152,9 @@ def _candidates(
 class HistoryForecaster(Protocol):
     """What :func:`forecast_score` needs of a model (the kernel model has it)."""
 
-    def forecast_from(self, history: np.ndarray, steps: int) -> np.ndarray: ...
+    def forecast_from(self, history: np.ndarray, steps: int) -> np.ndarray:
+        """Iterate the model ``steps`` frames on from the last state of ``history``."""
+        ...
 
 
 def forecast_score(

@@ -100,7 +100,7 @@ def _parse_fast(body: list[str], is_csv: bool) -> Series | None:
 
 
 def read_series(path: str | os.PathLike[str]) -> Series:
-    """Read a series file; the format follows the extension.
+    r"""Read a series file; the format follows the extension.
 
     ``.npy``: a 1-D or 2-D numeric array.  ``.csv``: comma separated, optional
     header row.  ``.txt``/``.dat``/``.tsv`` (or anything else): whitespace or tab
@@ -118,7 +118,7 @@ def read_series(path: str | os.PathLike[str]) -> Series:
     >>> from pathlib import Path
     >>> from chaosynth.io.series import read_series
     >>> tmp = tempfile.TemporaryDirectory()
-    >>> _ = (Path(tmp.name) / "xy.csv").write_text("x,y\\n0,1.5\\n2,-1\\n")
+    >>> _ = (Path(tmp.name) / "xy.csv").write_text("x,y\n0,1.5\n2,-1\n")
     >>> series = read_series(Path(tmp.name) / "xy.csv")
     >>> series.names, series.values.tolist(), series.has_header
     (['x', 'y'], [[0.0, 1.5], [2.0, -1.0]], True)

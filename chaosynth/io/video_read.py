@@ -55,22 +55,27 @@ class Clip:
 
     @property
     def n_frames(self) -> int:
+        """Number of frames."""
         return int(self.frames.shape[0])
 
     @property
     def height(self) -> int:
+        """Frame height in pixels."""
         return int(self.frames.shape[1])
 
     @property
     def width(self) -> int:
+        """Frame width in pixels."""
         return int(self.frames.shape[2])
 
     @property
     def channels(self) -> int:
+        """Channels per pixel (1 for gray, 3 for colour)."""
         return int(self.frames.shape[3])
 
     @property
     def is_gray(self) -> bool:
+        """Whether the clip has one channel."""
         return self.channels == 1
 
 

@@ -106,7 +106,7 @@ def _frame_means(v: np.ndarray) -> np.ndarray:
 
 
 def _ratio(num: float, den: float) -> float:
-    """num / den with 0/0 = 1 and x/0 = inf."""
+    """Ratio ``num / den`` with 0/0 = 1 and x/0 = inf."""
     if den == 0:
         return 1.0 if num == 0 else math.inf
     return num / den

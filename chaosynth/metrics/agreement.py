@@ -95,7 +95,7 @@ def ssim(a, b) -> float:
 
 
 def _truth_sigma(truth: np.ndarray) -> float:
-    """sqrt of the mean per-component temporal variance: RMSE of the mean-frame forecast."""
+    """Square root of the mean per-component temporal variance: RMSE of the mean-frame forecast."""
     _, var = _mean_and_var_maps(truth)
     return float(np.sqrt(var.mean()))
 

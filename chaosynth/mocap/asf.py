@@ -1,5 +1,7 @@
-"""Moved: the skeleton data model is :mod:`chaosynth.mocap.skeleton`, the ASF reader
-:mod:`chaosynth.mocap.formats.asf`; this module keeps the old imports working.
+"""Moved: this module keeps the old imports working.
+
+The skeleton data model is :mod:`chaosynth.mocap.skeleton`, the ASF reader
+:mod:`chaosynth.mocap.formats.asf`.
 """
 
 from __future__ import annotations

@@ -154,10 +154,12 @@ class MotionEncoding:
 
     @property
     def carried_names(self) -> list[str]:
+        """Names of the features carried as constants (not modelled)."""
         return [n for n, c in zip(self.feature_names, self.carried) if c]
 
     @property
     def n_series(self) -> int:
+        """Number of features modelled as series (those not carried)."""
         return int((~self.carried).sum())
 
     def _bone_angle_mask(self) -> np.ndarray:

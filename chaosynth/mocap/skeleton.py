@@ -185,6 +185,7 @@ class Skeleton:
             raise ParameterError(f"bone {name!r} is not in the skeleton {self.source}") from None
 
     def has_bone(self, name: str) -> bool:
+        """Whether ``name`` is a bone of this skeleton."""
         return name in self._index
 
     def children(self, name: str) -> tuple[str, ...]:
@@ -254,6 +255,7 @@ class Skeleton:
 
     @property
     def n_channels(self) -> int:
+        """Number of columns of ``Motion.values``: root channels plus every bone's dofs."""
         return len(self.root_order) + sum(len(self.bone(b).dof) for b in self.amc_bone_order)
 
     def channel_slices(self) -> dict[str, slice]:

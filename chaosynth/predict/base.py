@@ -92,12 +92,15 @@ class Predictor(Protocol):
     name: str
 
     def fit(self, x: np.ndarray) -> Predictor:  # pragma: no cover - protocol
+        """Learn from ``x [shape=(T, C)]``; returns ``self``."""
         ...
 
     def forecast(self, steps: int, *, start: int | None = None) -> np.ndarray:  # pragma: no cover
+        """Return ``[shape=(steps, C)]`` new samples continuing the series from frame ``start``."""
         ...
 
     def summary(self) -> ModelSummary:  # pragma: no cover - protocol
+        """A :class:`ModelSummary` of what the fitted model chose."""
         ...
 
 
@@ -185,6 +188,7 @@ def check_start(start: int | None, n_frames: int) -> int:
 
 
 def check_steps(steps: int) -> int:
+    """``steps`` as an int; :class:`ParameterError` if negative."""
     steps = int(steps)
     if steps < 0:
         raise ParameterError(f"steps: must be >= 0, got {steps}")

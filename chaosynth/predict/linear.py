@@ -53,6 +53,7 @@ class PCABasis:
 
     @property
     def n_components(self) -> int:
+        """Number of principal components ``k``."""
         return int(self.components.shape[0])
 
     def reconstruct(self, states: np.ndarray) -> np.ndarray:

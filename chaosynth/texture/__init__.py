@@ -1,0 +1,1 @@
+"""Dynamic-texture extension: patches, per-patch models, seams and the pipeline that joins them."""

@@ -227,8 +227,12 @@ class Junction:
         return int(self.forecast.shape[0])
 
     def blend(self, k: int, canvas: np.ndarray) -> np.ndarray:
-        """Output frame ``k``: the forecast and the renderer's ``canvas`` (float32 (H, W, C)) by
-        :attr:`weights`, its detail then brought to :attr:`targets` (:func:`match_gradient`)."""
+        """Output frame ``k``: the forecast blended with the renderer's ``canvas``.
+
+        The forecast and ``canvas`` (float32 (H, W, C)) are mixed by
+        :attr:`weights`, the detail then brought to :attr:`targets`
+        (:func:`match_gradient`).
+        """
         w = float(self.weights[k])
         return match_gradient(w * self.forecast[k] + (1 - w) * canvas, float(self.targets[k]))
 

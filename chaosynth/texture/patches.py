@@ -51,14 +51,17 @@ class PatchGrid:
 
     @property
     def stride(self) -> int:
+        """Step between patch starts: ``patch - overlap``."""
         return self.patch - self.overlap
 
     @property
     def ys(self) -> list[int]:
+        """Top row of every patch, top to bottom."""
         return _starts(self.height, self.patch, self.stride)
 
     @property
     def xs(self) -> list[int]:
+        """Left column of every patch, left to right."""
         return _starts(self.width, self.patch, self.stride)
 
     def boxes(self) -> list[tuple[int, int, int, int]]:

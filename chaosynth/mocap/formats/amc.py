@@ -98,10 +98,12 @@ class Motion:
 
     @property
     def n_frames(self) -> int:
+        """Number of frames."""
         return len(self.values)
 
     @property
     def channel_names(self) -> list[str]:
+        """Channel names of the skeleton, in ``values`` column order."""
         return self.skeleton.channel_names()
 
     def with_values(self, values, *, keep: int = 0) -> Motion:

@@ -80,6 +80,7 @@ class BVH:
 
     @property
     def fps(self) -> float:
+        """Frames per second: ``1 / frame_time``."""
         return 1.0 / self.frame_time
 
     def channel_columns(self) -> list[slice]:
@@ -170,7 +171,7 @@ def write_bvh(
 
 @dataclass
 class BVHText:
-    """Layout of a BVH file as read, so that a motion can be written back the same way.
+    r"""Layout of a BVH file as read, so that a motion can be written back the same way.
 
     Attributes
     ----------
@@ -185,7 +186,7 @@ class BVHText:
     row_lines : list of int
         Their line numbers in the file.
     newline : str
-        ``'\\r\\n'`` or ``'\\n'``.
+        ``'\r\n'`` or ``'\n'``.
     number : NumberFormat
     """
 
@@ -221,6 +222,7 @@ class NumberFormat:
     suffix: str = ""
 
     def row(self, values) -> str:
+        """One motion line for ``values`` in this format (without the newline)."""
         if self.fixed:
             parts = [f"{x:.{self.decimals}f}" for x in values]
         else:
