@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from chaosynth.mocap.motion import clamp_to_limits
 from chaosynth.mocap.rotations import wrap_degrees
 from chaosynth.mocap.skeleton import Skeleton
 
@@ -40,11 +41,6 @@ def observed_limits(skeleton: Skeleton, values) -> np.ndarray:
     return lim
 
 
-def clamp_to(skeleton: Skeleton, values, limits: np.ndarray) -> np.ndarray:
+def clamp_to(skeleton: Skeleton, values: np.ndarray, limits: np.ndarray) -> np.ndarray:
     """:func:`clamp_to_limits` with given ``limits [shape=(C, 2)]`` (angles wrapped about the ASF middles)."""
-    v = np.asarray(values, dtype=np.float64).copy()
-    asf = skeleton.channel_limits()
-    finite = np.all(np.isfinite(asf), axis=1)
-    ang = skeleton.angle_channels() & finite
-    v[:, ang] = wrap_degrees(v[:, ang], asf[ang].mean(axis=1))
-    return np.clip(v, limits[:, 0], limits[:, 1])
+    return clamp_to_limits(skeleton, values, limits)

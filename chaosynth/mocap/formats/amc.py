@@ -18,6 +18,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.io.atomic import atomic_path
+from chaosynth.io.text import is_number
 from chaosynth.mocap.formats._text import fail, read_lines, split_lines
 from chaosynth.mocap.skeleton import ROOT, Skeleton
 from chaosynth.presets import MOCAP_FPS
@@ -265,12 +266,7 @@ def _check_frame_number(name: str, lineno: int, number: int, previous: int, line
                              f"(frames must be numbered consecutively)")  # fmt: skip
 
 
-def _is_float(t: str) -> bool:
-    try:
-        float(t)
-        return True
-    except ValueError:
-        return False
+_is_float = is_number  # the readers' one number rule (chaosynth.io.text)
 
 
 def format_number(x: float, decimals: int = 6) -> str:

@@ -30,6 +30,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.io.atomic import atomic_path
+from chaosynth.io.text import is_number
 from chaosynth.mocap.bvh_kinematics import (  # noqa: F401 (re-exported)
     UNITS,
     _check_order,
@@ -482,9 +483,4 @@ def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion, *, keep: int | Non
             fh.write(tx.newline.join(out) + tx.newline)
 
 
-def _isnum(t: str) -> bool:
-    try:
-        float(t)
-        return True
-    except ValueError:
-        return False
+_isnum = is_number  # the readers' one number rule (chaosynth.io.text)
