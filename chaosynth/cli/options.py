@@ -5,7 +5,8 @@ from __future__ import annotations
 import json
 import math
 import sys
-from typing import TYPE_CHECKING
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, TypeVar, overload
 
 import click
 
@@ -14,6 +15,10 @@ from chaosynth.errors import ParameterError
 
 if TYPE_CHECKING:
     from click._termui_impl import ProgressBar
+
+    from chaosynth.params import PredictParams
+
+F = TypeVar("F", bound=Callable[..., Any])
 
 
 def int_list(value: str | None, name: str) -> tuple[int, ...] | None:
@@ -32,7 +37,7 @@ def int_list(value: str | None, name: str) -> tuple[int, ...] | None:
 class FiniteFloat(click.FloatRange):
     """A float option that refuses ``nan`` and ``inf`` (and, like FloatRange, values out of range) at parsing."""
 
-    def convert(self, value, param, ctx):
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> float:
         """Parse ``value`` as a float; fail on ``nan``/``inf``, then apply the range check."""
         rv = click.FLOAT.convert(value, param, ctx)
         if not math.isfinite(rv):
@@ -58,7 +63,7 @@ def _cap_jobs(_ctx, _param, value):
     return value
 
 
-def jobs_option(help_text: str = "Worker processes (default: all cores; at most the core count)."):
+def jobs_option(help_text: str = "Worker processes (default: all cores; at most the core count).") -> Callable[[F], F]:
     """``--jobs/-j``, capped at the number of cores with a note on stderr."""
     return click.option("--jobs", "-j", type=click.IntRange(min=1), default=None, callback=_cap_jobs, help=help_text)
 
@@ -72,7 +77,7 @@ json_option = click.option("--json", "as_json", is_flag=True, help="Print exactl
 MODEL_DEFAULTS = presets.MODEL_DEFAULTS
 
 
-def texture_grid_options(f):
+def texture_grid_options(f: F) -> F:
     """Patch grid, workers and colour options shared by ``texture`` and ``batch``."""
     opts = [
         click.option(
@@ -100,7 +105,11 @@ def texture_grid_options(f):
     return f
 
 
-def model_options(f=None, **defaults):
+@overload
+def model_options(f: F, **defaults: Any) -> F: ...
+@overload
+def model_options(f: None = None, **defaults: Any) -> Callable[[F], F]: ...
+def model_options(f: F | None = None, **defaults: Any) -> F | Callable[[F], F]:
     """Options of the forecasting model, shared by series, texture, mocap and evaluate.
 
     Use as ``@model_options`` or ``@model_options(**presets.command_defaults("texture"))``
@@ -109,7 +118,7 @@ def model_options(f=None, **defaults):
     """
     d = {**presets.MODEL_OPTIONS, **defaults}
 
-    def deco(fn):
+    def deco(fn: F) -> F:
         opts = [
             click.option(
                 "--method",
@@ -193,7 +202,7 @@ def model_options(f=None, **defaults):
     return deco(f) if f is not None else deco
 
 
-def predict_params(kw: dict, **extra):
+def predict_params(kw: dict[str, Any], **extra: Any) -> PredictParams:
     """Build :class:`PredictParams` from the parsed model options (removing them from ``kw``)."""
     from chaosynth.params import PredictParams
 
@@ -216,7 +225,7 @@ def predict_params(kw: dict, **extra):
     return PredictParams(**fields)
 
 
-def emit_json(obj) -> None:
+def emit_json(obj: Any) -> None:
     """Write one strict JSON object on stdout (NaN and infinities as null)."""
     from chaosynth.jsonsafe import jsonable
 

@@ -7,9 +7,10 @@ so these say nothing past a few frames.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _array, _chunk, _f64, _mean_and_var_maps, _ratio, _video
@@ -35,7 +36,7 @@ def _per_frame_mse(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def mse(a, b) -> float:
+def mse(a: ArrayLike, b: ArrayLike) -> float:
     """Mean squared error over all values.
 
     Parameters
@@ -51,7 +52,7 @@ def _psnr_from_mse(m: float, data_range: float) -> float:
     return math.inf if m == 0 else 10.0 * math.log10(data_range**2 / m)
 
 
-def psnr(a, b, *, data_range: float = 255.0) -> float:
+def psnr(a: ArrayLike, b: ArrayLike, *, data_range: float = 255.0) -> float:
     """Peak signal-to-noise ratio in dB, ``10 log10(data_range^2 / MSE)`` (inf if equal).
 
     Parameters
@@ -82,7 +83,7 @@ def _per_frame_ssim(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return out
 
 
-def ssim(a, b) -> float:
+def ssim(a: ArrayLike, b: ArrayLike) -> float:
     """Mean SSIM over frames (scikit-image, ``data_range=255``, channels for colour).
 
     Parameters
@@ -100,7 +101,9 @@ def _truth_sigma(truth: np.ndarray) -> float:
     return float(np.sqrt(var.mean()))
 
 
-def horizon_errors(truth, pred, horizons: Sequence = (1, 5, 10, 25, "all"), *, with_ssim: bool = True) -> dict:
+def horizon_errors(
+    truth: ArrayLike, pred: ArrayLike, horizons: Sequence[int | str] = (1, 5, 10, 25, "all"), *, with_ssim: bool = True
+) -> dict:
     """Errors of a forecast over its first h frames, for several h.
 
     Parameters
@@ -142,7 +145,7 @@ def horizon_errors(truth, pred, horizons: Sequence = (1, 5, 10, 25, "all"), *, w
     return out
 
 
-def per_frame_errors(truth, pred, *, with_ssim: bool = True) -> dict:
+def per_frame_errors(truth: ArrayLike, pred: ArrayLike, *, with_ssim: bool = True) -> dict:
     """Error of every forecast frame on its own (the curves behind :func:`horizon_errors`).
 
     Parameters
@@ -172,7 +175,7 @@ def per_frame_errors(truth, pred, *, with_ssim: bool = True) -> dict:
     return out
 
 
-def valid_prediction_time(truth, pred, threshold: float = 0.5) -> int:
+def valid_prediction_time(truth: ArrayLike, pred: ArrayLike, threshold: float = 0.5) -> int:
     """Number of leading frames predicted within a normalised error.
 
     Parameters

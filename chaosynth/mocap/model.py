@@ -12,7 +12,10 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth import presets
 from chaosynth.errors import ParameterError
@@ -20,6 +23,7 @@ from chaosynth.mocap.motion import MotionEncoding, clamp_to_limits
 from chaosynth.mocap.skeleton import Skeleton
 from chaosynth.params import PredictParams
 from chaosynth.predict import no_stall
+from chaosynth.predict.base import Predictor
 from chaosynth.predict.no_stall import loop_window
 from chaosynth.validation import positive_int
 
@@ -41,7 +45,7 @@ MOCAP_DETREND = presets.MOCAP_DETREND
 MIN_FRAMES = presets.MOCAP_MIN_FRAMES
 
 
-def check_frames(n_input: int, n_total, start, what: str = "values") -> tuple[int, int]:
+def check_frames(n_input: int, n_total: int, start: int | None, what: str = "values") -> tuple[int, int]:
     """Validate ``n_total`` and ``start`` for an input of ``n_input`` frames; returns them resolved."""
     if n_input < MIN_FRAMES:
         raise ParameterError(f"{what}: {n_input} frame(s); at least {MIN_FRAMES} are needed to model the motion")
@@ -59,7 +63,7 @@ def check_frames(n_input: int, n_total, start, what: str = "values") -> tuple[in
     return n_total, start
 
 
-def model_stats(model, names: list[str]) -> dict:
+def model_stats(model: Predictor, names: list[str]) -> dict:
     """Embedding summary of a fitted predictor (kernel or baseline), from its :meth:`summary`."""
     summ = model.summary()
     stats: dict = {"method": summ.method}
@@ -99,7 +103,9 @@ def model_stats(model, names: list[str]) -> dict:
     return stats
 
 
-def level_series(series: np.ndarray, names: list[str], anchor: int, detrend) -> tuple[np.ndarray, list[str]]:
+def level_series(
+    series: np.ndarray, names: list[str], anchor: int, detrend: float | Sequence[str] | None
+) -> tuple[np.ndarray, list[str]]:
     """Remove linear drifts from some columns, keeping their value at frame ``anchor``.
 
     Parameters
@@ -152,7 +158,9 @@ def _options(model_options: dict | None) -> dict:
     return dict(MOCAP_MODEL_OPTIONS if model_options is None else model_options)
 
 
-def build_model(params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS):
+def build_model(
+    params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS
+) -> Predictor:
     """A fresh predictor; ``model_options`` (extra kernel arguments) apply to the kernel method only.
 
     With ``loop`` among them the kernel's loop rule searches the period
@@ -169,7 +177,7 @@ def build_model(params: PredictParams, model_options: dict | None = None, *, fps
 
 def fit_series(
     series: np.ndarray, params: PredictParams, model_options: dict | None = None, *, fps: float = presets.MOCAP_FPS
-):
+) -> Predictor:
     """Fit the model of ``params`` and ``model_options`` on ``series``.
 
     ``loop=True`` (the default, :data:`MOCAP_MODEL_OPTIONS`) is the kernel's
@@ -183,14 +191,14 @@ def fit_series(
 
 def fit_motion_model(
     skeleton: Skeleton,
-    values,
+    values: ArrayLike,
     *,
     params: PredictParams = MOCAP_PARAMS,
-    detrend=None,
+    detrend: float | Sequence[str] | None = None,
     anchor: int | None = None,
     model_options: dict | None = None,
     fps: float = presets.MOCAP_FPS,
-):
+) -> tuple[MotionEncoding, np.ndarray, Predictor, list[str]]:
     """Encode ``values [shape=(T, C)]`` (levelling drifts, see :func:`level_series`) and fit the model.
 
     Returns
@@ -203,7 +211,7 @@ def fit_motion_model(
     """
     enc = MotionEncoding.fit(skeleton, values)
     if enc.n_series == 0:
-        raise ParameterError(f"values: no channel moves over the {len(values)} frames (every channel is constant); "
+        raise ParameterError(f"values: no channel moves over the {np.shape(values)[0]} frames (every channel is constant); "
                              "there is no motion to continue")  # fmt: skip
     series = enc.encode(values)
     anchor = len(series) - 1 if anchor is None else anchor
@@ -244,7 +252,7 @@ def decode_continuation(
 
 
 def forecast_series(
-    model,
+    model: Predictor,
     series: np.ndarray,
     start: int,
     steps: int,

@@ -24,10 +24,12 @@ Long synthesis (:func:`long_synthesis_report`)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import replace
 from typing import TypedDict
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.evaluation.protocol import DEFAULT_TRAIN_FRACTION, split_point
@@ -73,7 +75,7 @@ LIMITS: QualityLimits = {
 }
 
 
-def angle_channel_mask(skeleton: Skeleton, values) -> np.ndarray:
+def angle_channel_mask(skeleton: Skeleton, values: ArrayLike) -> np.ndarray:
     """Bone (non-root) rotation channels that move in ``values`` (std > 1e-6 after unwrapping)."""
     v = np.asarray(values, dtype=np.float64)
     ang = skeleton.angle_channels().copy()
@@ -84,7 +86,9 @@ def angle_channel_mask(skeleton: Skeleton, values) -> np.ndarray:
     return moving
 
 
-def pose_errors(skeleton: Skeleton, truth, pred, *, channels=None) -> dict[str, np.ndarray]:
+def pose_errors(
+    skeleton: Skeleton, truth: ArrayLike, pred: ArrayLike, *, channels: np.ndarray | None = None
+) -> dict[str, np.ndarray]:
     """Per-frame errors between two motions of equal length.
 
     Parameters
@@ -129,15 +133,15 @@ def _held_out_frames(n: int, train_frames, train_fraction) -> int:
 
 def held_out_errors(
     skeleton: Skeleton,
-    values,
+    values: ArrayLike,
     *,
     params: PredictParams,
     fps: float = MOCAP_FPS,
     train_frames: int | None = None,
     train_fraction: float = DEFAULT_TRAIN_FRACTION,
-    horizons=HORIZONS,
+    horizons: Sequence[float] = HORIZONS,
     clamp: bool = False,
-    detrend=MOCAP_DETREND,
+    detrend: float | Sequence[str] | None = MOCAP_DETREND,
     model_options: dict | None = None,
     blend: bool = True,
 ) -> dict:
@@ -209,7 +213,7 @@ def held_out_errors(
 
 
 # ------------------------------------------------------------------ long synthesis
-def limit_violation(skeleton: Skeleton, values, limits=None) -> float:
+def limit_violation(skeleton: Skeleton, values: ArrayLike, limits: ArrayLike | None = None) -> float:
     """Largest excursion (degrees or file units) of any channel beyond its limits; 0 inside.
 
     ``limits [shape=(C, 2)]`` default to the ASF's (e.g. pass
@@ -225,7 +229,7 @@ def limit_violation(skeleton: Skeleton, values, limits=None) -> float:
     return float(d.max()) if d.size else 0.0
 
 
-def max_joint_jump(positions) -> float:
+def max_joint_jump(positions: ArrayLike) -> float:
     """Largest frame-to-frame displacement of any joint (same units as ``positions``)."""
     p = np.asarray(positions, dtype=np.float64)
     if len(p) < 2:
@@ -234,7 +238,7 @@ def max_joint_jump(positions) -> float:
 
 
 def stride_period(
-    height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0, relative: float = 0.85
+    height_signal: ArrayLike, fps: float, *, min_period: float = 0.3, max_period: float = 3.0, relative: float = 0.85
 ) -> float:
     """Fundamental period (s) of a foot-height signal: the first autocorrelation peak near the highest.
 
@@ -266,15 +270,15 @@ def _windows(n: int, width: int) -> list[slice]:
 
 def long_synthesis_report(
     skeleton: Skeleton,
-    source,
-    synth,
+    source: ArrayLike,
+    synth: ArrayLike,
     *,
     fps: float = MOCAP_FPS,
     start: int | None = None,
     window: int | None = None,
-    detrend=None,
+    detrend: float | Sequence[str] | None = None,
     clamped: bool = False,
-    limits=None,
+    limits: ArrayLike | None = None,
 ) -> dict:
     """Check a long synthesis against its source.
 
