@@ -19,6 +19,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
@@ -79,7 +80,7 @@ def _grain(ps: dict, py: dict) -> dict:
     }
 
 
-def grain(source, synth) -> dict:
+def grain(source: ArrayLike, synth: ArrayLike) -> dict:
     """Mean spatial gradient of the synthesized frames over the source's.
 
     The gradient of a frame is ``mean |dx| + mean |dy|`` (forward differences
@@ -126,7 +127,7 @@ def _seams(ps: dict, py: dict, floor: float = 0.0) -> dict:
     }
 
 
-def seam_score(source, synth, *, floor: float = 0.0) -> dict:
+def seam_score(source: ArrayLike, synth: ArrayLike, *, floor: float = 0.0) -> dict:
     """How much the worst column or row line of the gradient profile stands out.
 
     For each column line c (between pixel columns c-1 and c), ``r(c)`` is the
@@ -227,7 +228,12 @@ def _structure(s: np.ndarray, y: np.ndarray, candidates: int | None, max_queries
 
 
 def structure_ratio(
-    source, synth, *, candidates: int | None = 4, max_queries: int | None = 100, max_dims: int = 4096
+    source: ArrayLike,
+    synth: ArrayLike,
+    *,
+    candidates: int | None = 4,
+    max_queries: int | None = 100,
+    max_dims: int = 4096,
 ) -> dict:
     """SSIM of synthesized frames to their most similar source frame, relative to the source's own.
 
@@ -315,7 +321,7 @@ def _off_palette(s: np.ndarray, y: np.ndarray) -> float:
     return float(syn_n[off].sum() / syn_n.sum())
 
 
-def off_palette(source, synth) -> float:
+def off_palette(source: ArrayLike, synth: ArrayLike) -> float:
     """Share of synthesized pixels whose CIELAB chroma the source never shows.
 
     Pixels are rounded and clipped to 0..255 (as written to a video) and
@@ -340,7 +346,12 @@ def off_palette(source, synth) -> float:
 
 
 def appearance_report(
-    source, synth, *, candidates: int | None = 4, max_queries: int | None = 100, max_dims: int = 4096
+    source: ArrayLike,
+    synth: ArrayLike,
+    *,
+    candidates: int | None = 4,
+    max_queries: int | None = 100,
+    max_dims: int = 4096,
 ) -> dict:
     """Every appearance figure of a synthesized continuation, JSON-ready.
 

@@ -2,20 +2,25 @@
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.periodicity import autocorrelation_period
 from chaosynth.validation import positive_float
 
+if TYPE_CHECKING:
+    from chaosynth.mocap.skeleton import Skeleton
+
 #: Joints forming each foot (ankle, ball, toe tip) of a CMU skeleton: left, right (:func:`find_feet` finds them).
 FEET = (("ltibia", "lfoot", "ltoes"), ("rtibia", "rfoot", "rtoes"))
 
 
-def find_feet(skeleton) -> tuple[tuple[tuple[str, str, str], ...], tuple[str, ...]]:
+def find_feet(skeleton: Skeleton) -> tuple[tuple[tuple[str, str, str], ...], tuple[str, ...]]:
     """The feet of any skeleton, from its hierarchy: the lowest end effectors in the rest pose.
 
     The lowest leaf joint (all channels zero) is one toe tip; the other is the
@@ -91,7 +96,9 @@ def _groups(joint_names: Sequence[str], feet) -> list[list[int]]:
     return out
 
 
-def foot_heights(positions, joint_names: Sequence[str], feet=FEET) -> np.ndarray:
+def foot_heights(
+    positions: ArrayLike, joint_names: Sequence[str], feet: Sequence[str | Sequence[str]] = FEET
+) -> np.ndarray:
     """Height of the lowest point of each foot.
 
     Parameters
@@ -113,7 +120,7 @@ def foot_heights(positions, joint_names: Sequence[str], feet=FEET) -> np.ndarray
     return np.stack([p[:, g, 1].min(axis=1) for g in _groups(joint_names, feet)], axis=1)
 
 
-def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_period: float = 3.0) -> float:
+def gait_period(height_signal: ArrayLike, fps: float, *, min_period: float = 0.3, max_period: float = 3.0) -> float:
     """Dominant period of a signal from the highest autocorrelation peak (:mod:`chaosynth.periodicity`).
 
     Pass one foot's height (:func:`foot_heights` column) to get the stride
@@ -138,7 +145,7 @@ def gait_period(height_signal, fps: float, *, min_period: float = 0.3, max_perio
     )
 
 
-def forward_speed(positions, fps: float, *, joint: int = 0) -> float:
+def forward_speed(positions: ArrayLike, fps: float, *, joint: int = 0) -> float:
     """Net horizontal speed of a joint (default the root) over the clip, in m/s.
 
     Straight-line distance between the first and last frame on the X–Z plane
@@ -159,11 +166,11 @@ def forward_speed(positions, fps: float, *, joint: int = 0) -> float:
 
 
 def foot_skating(
-    positions,
+    positions: ArrayLike,
     joint_names: Sequence[str],
     fps: float,
     *,
-    feet=("lfoot", "rfoot"),
+    feet: Sequence[str | Sequence[str]] = ("lfoot", "rfoot"),
     contact: float = 0.02,
     window: float = 1.0,
 ) -> float:

@@ -21,6 +21,7 @@ Lengths and root translations are converted to metres: value / units.length × 0
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.mocap.rotations import applied_rotation
@@ -62,7 +63,7 @@ def _as_values(skeleton: Skeleton, values) -> tuple[np.ndarray, bool]:
     return v, single
 
 
-def root_transform(skeleton: Skeleton, values) -> tuple[np.ndarray, np.ndarray]:
+def root_transform(skeleton: Skeleton, values: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
     """Root translation (file units) and rotation per frame.
 
     Parameters
@@ -91,7 +92,7 @@ def root_transform(skeleton: Skeleton, values) -> tuple[np.ndarray, np.ndarray]:
     return t, c @ rot @ c.T
 
 
-def local_rotations(skeleton: Skeleton, values) -> dict[str, np.ndarray]:
+def local_rotations(skeleton: Skeleton, values: ArrayLike) -> dict[str, np.ndarray]:
     """Each bone's rotation relative to its parent, ``C @ M @ C⁻¹``.
 
     Parameters
@@ -127,7 +128,7 @@ def local_rotations(skeleton: Skeleton, values) -> dict[str, np.ndarray]:
     return out
 
 
-def forward_kinematics(skeleton: Skeleton, values, *, metres: bool = True) -> np.ndarray:
+def forward_kinematics(skeleton: Skeleton, values: ArrayLike, *, metres: bool = True) -> np.ndarray:
     """Joint positions of every frame, vectorised over frames.
 
     Parameters
@@ -152,7 +153,7 @@ def forward_kinematics(skeleton: Skeleton, values, *, metres: bool = True) -> np
     return out[0] if single else out
 
 
-def global_rotations(skeleton: Skeleton, values) -> np.ndarray:
+def global_rotations(skeleton: Skeleton, values: ArrayLike) -> np.ndarray:
     """Global rotation ``L`` of the root and of every bone.
 
     Returns
@@ -189,7 +190,7 @@ def _global(skeleton: Skeleton, v: np.ndarray):
     return pos, rot
 
 
-def bone_lengths(skeleton: Skeleton, positions=None) -> np.ndarray:
+def bone_lengths(skeleton: Skeleton, positions: ArrayLike | None = None) -> np.ndarray:
     """Bone lengths in metres: from the ASF, or measured on FK positions.
 
     Parameters

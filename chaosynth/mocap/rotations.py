@@ -21,6 +21,7 @@ from __future__ import annotations
 import warnings
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy.spatial.transform import Rotation
 
 from chaosynth.errors import ParameterError
@@ -28,7 +29,7 @@ from chaosynth.errors import ParameterError
 _AXIS_INDEX = {"X": 0, "Y": 1, "Z": 2}
 
 
-def axis_rotation(axis: str, angle_deg) -> np.ndarray:
+def axis_rotation(axis: str, angle_deg: ArrayLike) -> np.ndarray:
     """Rotation about one coordinate axis.
 
     Parameters
@@ -67,7 +68,7 @@ def _check_axes(axes: str, n: int | None = None) -> str:
     return axes
 
 
-def euler_to_matrix(angles_deg, axes: str) -> np.ndarray:
+def euler_to_matrix(angles_deg: ArrayLike, axes: str) -> np.ndarray:
     """Product of axis rotations in the written order (BVH / intrinsic).
 
     Parameters
@@ -96,7 +97,7 @@ def euler_to_matrix(angles_deg, axes: str) -> np.ndarray:
     return out
 
 
-def applied_rotation(angles_deg, axes: str) -> np.ndarray:
+def applied_rotation(angles_deg: ArrayLike, axes: str) -> np.ndarray:
     """Rotations applied in the listed order (ASF ``axis`` and ``dof``).
 
     ``applied_rotation([a, b, c], 'XYZ') == Rz(c) @ Ry(b) @ Rx(a)``.
@@ -115,7 +116,7 @@ def applied_rotation(angles_deg, axes: str) -> np.ndarray:
     return euler_to_matrix(ang[..., ::-1], axes[::-1])
 
 
-def matrix_to_euler(matrix, axes: str) -> np.ndarray:
+def matrix_to_euler(matrix: ArrayLike, axes: str) -> np.ndarray:
     """Inverse of :func:`euler_to_matrix` for three distinct axes.
 
     The middle angle is in [-90, 90], the others in (-180, 180].  At gimbal
@@ -148,7 +149,7 @@ def matrix_to_euler(matrix, axes: str) -> np.ndarray:
     return wrap_degrees(out.reshape(r.shape[:-2] + (3,)))
 
 
-def wrap_degrees(angles, centre=0.0) -> np.ndarray:
+def wrap_degrees(angles: ArrayLike, centre: ArrayLike = 0.0) -> np.ndarray:
     """Wrap angles into ``(centre - 180, centre + 180]``.
 
     Parameters
