@@ -33,10 +33,13 @@ import re
 import socket
 import struct
 import time
-from typing import TYPE_CHECKING
+from collections.abc import Callable, Iterable, Iterator
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from chaosynth.errors import ChaosynthError, ParameterError
 from chaosynth.executors import default_jobs, pin_blas_threads
+
+T = TypeVar("T")
 
 if TYPE_CHECKING:
     from distributed import WorkerPlugin
@@ -186,7 +189,7 @@ class DaskExecutor(cf.Executor):
         except Exception:  # pragma: no cover - scheduler gone
             return 1
 
-    def submit(self, fn, /, *args, **kwargs):
+    def submit(self, fn: Callable[..., T], /, *args: Any, **kwargs: Any) -> cf.Future[T]:
         """Submit ``fn(*args, **kwargs)`` to the cluster; returns its future."""
         import dask
 
@@ -195,11 +198,13 @@ class DaskExecutor(cf.Executor):
         with dask.config.set({"distributed.admin.large-graph-warning-threshold": "256MB"}):
             return self._inner.submit(fn, *args, **kwargs)
 
-    def map(self, fn, *iterables, timeout=None, chunksize=1):
+    def map(
+        self, fn: Callable[..., T], *iterables: Iterable[Any], timeout: float | None = None, chunksize: int = 1
+    ) -> Iterator[T]:
         """Map ``fn`` over ``iterables`` on the cluster (``chunksize`` is ignored)."""
         return self._inner.map(fn, *iterables, timeout=timeout)
 
-    def shutdown(self, wait=True, *, cancel_futures=False):
+    def shutdown(self, wait: bool = True, *, cancel_futures: bool = False) -> None:
         """Shut the cluster executor down (without waiting when ``cancel_futures``)."""
         self._inner.shutdown(wait=wait and not cancel_futures)
 
@@ -210,7 +215,7 @@ def dask_executor(
     *,
     retries: int = DEFAULT_RETRIES,
     connect_timeout: float | str | None = None,
-):
+) -> tuple[DaskExecutor, Callable[[], None]]:
     """An executor on a dask cluster, and the function that shuts it down.
 
     Parameters

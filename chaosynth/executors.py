@@ -58,7 +58,7 @@ class SerialExecutor(cf.Executor):
 
     max_workers = 1
 
-    def submit(self, fn, /, *args, **kwargs):
+    def submit(self, fn: Callable[..., T], /, *args: Any, **kwargs: Any) -> cf.Future[T]:
         """Run ``fn(*args, **kwargs)`` now; returns a done future holding its result or exception."""
         fut: cf.Future = cf.Future()
         try:
@@ -67,7 +67,9 @@ class SerialExecutor(cf.Executor):
             fut.set_exception(exc)
         return fut
 
-    def map(self, fn, *iterables, timeout=None, chunksize=1):
+    def map(
+        self, fn: Callable[..., T], *iterables: Iterable[Any], timeout: float | None = None, chunksize: int = 1
+    ) -> Iterator[T]:
         """Lazy built-in ``map`` in the calling thread (``timeout`` and ``chunksize`` are ignored)."""
         return map(fn, *iterables)
 

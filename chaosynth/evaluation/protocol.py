@@ -27,9 +27,10 @@ from __future__ import annotations
 import inspect
 import math
 import time
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import asdict, dataclass, field
 from functools import partial
-from typing import Callable, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -85,7 +86,7 @@ def in_sample_start(n_frames: int) -> int:
     return int(math.floor(_kernel_span_fraction() * int(n_frames)))
 
 
-def check_fraction(train_fraction) -> float:
+def check_fraction(train_fraction: Any) -> float:
     """The train fraction as a float strictly between 0 and 1 (else ParameterError)."""
     try:
         f = float(train_fraction)
@@ -147,7 +148,7 @@ def _key(h) -> str:
     return str(h)
 
 
-def cumulative(per_frame: np.ndarray, horizons) -> dict:
+def cumulative(per_frame: np.ndarray, horizons: Sequence[int | str]) -> dict:
     """Mean of a per-frame error over the first h frames, per horizon (None beyond the data)."""
     n = len(per_frame)
     out = {}
@@ -157,7 +158,9 @@ def cumulative(per_frame: np.ndarray, horizons) -> dict:
     return out
 
 
-def horizon_entry(table: Mapping, horizons, figures) -> dict:
+def horizon_entry(
+    table: Mapping[int | str, Mapping[str, float]], horizons: Sequence[int | str], figures: Sequence[str]
+) -> dict:
     """``{figure: {horizon: value}}`` from :func:`chaosynth.metrics.horizon_errors` (None beyond the data)."""
     return {fig: {_key(hz): (table[hz][fig] if hz in table else None) for hz in horizons} for fig in figures}
 
@@ -264,7 +267,7 @@ def plan(
     *,
     train_fraction: float,
     length: float,
-    horizons,
+    horizons: Sequence[int | str],
     min_train: int,
     long_margin: int = 2,
 ) -> Plan:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _chunk, _frame_means, _mean_temporal_std, _ratio, _video, _windows
@@ -11,7 +12,7 @@ from chaosynth.validation import positive_int
 __all__ = ["saturation_excess", "temporal_sigma", "windowed_mean_drift", "windowed_std_ratio"]
 
 
-def temporal_sigma(video) -> float:
+def temporal_sigma(video: ArrayLike) -> float:
     """Mean over pixels of the per-pixel temporal standard deviation.
 
     Parameters
@@ -36,7 +37,7 @@ def _saturated_fraction(v: np.ndarray) -> float:
     return count / v.size
 
 
-def saturation_excess(source, output) -> float:
+def saturation_excess(source: ArrayLike, output: ArrayLike) -> float:
     """Share of output values at 0 or 255 minus the source's own share.
 
     Parameters
@@ -56,7 +57,7 @@ def saturation_excess(source, output) -> float:
     return _saturated_fraction(o) - _saturated_fraction(s)
 
 
-def windowed_std_ratio(source, synth, window: int) -> np.ndarray:
+def windowed_std_ratio(source: ArrayLike, synth: ArrayLike, window: int) -> np.ndarray:
     """Temporal variability of each synthesized window relative to the source.
 
     For each non-overlapping window of ``window`` frames across ``synth``: the mean
@@ -90,7 +91,7 @@ def windowed_std_ratio(source, synth, window: int) -> np.ndarray:
     return np.array([_ratio(_mean_temporal_std(y, a, b), ref) for a, b in syn_w])
 
 
-def windowed_mean_drift(source, synth, window: int) -> np.ndarray:
+def windowed_mean_drift(source: ArrayLike, synth: ArrayLike, window: int) -> np.ndarray:
     """Drift of the mean intensity per window, in units of the source's temporal sigma.
 
     Parameters
