@@ -21,9 +21,11 @@ the result.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -69,8 +71,8 @@ class SeriesAnalysis:
 def analyze_series(
     values: np.ndarray,
     *,
-    names=None,
-    source="series",
+    names: Sequence[str] | None = None,
+    source: str | os.PathLike[str] = "series",
     max_lag: int | None = None,
     max_dim: int = 10,
     dim_method: str = "fnn",
@@ -168,7 +170,9 @@ def hist_stats(values: np.ndarray) -> dict:
     }
 
 
-def attractor(frames: np.ndarray, row: int, col: int):
+def attractor(
+    frames: np.ndarray, row: int, col: int
+) -> tuple[AttractorView | None, dict | tuple[int, int, int, int], str | None]:
     """Fit the texture kernel model on the 25x25 patch around (row, col); project rows and a forecast.
 
     Returns
@@ -253,7 +257,7 @@ class VideoAnalysis:
 def analyze_video(
     frames: np.ndarray,
     *,
-    source="clip",
+    source: str | os.PathLike[str] = "clip",
     fps: float | None = None,
     max_lag: int | None = None,
     max_dim: int = 10,

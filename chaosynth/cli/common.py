@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import re
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
 import numpy as np
@@ -18,6 +19,10 @@ import numpy as np
 from chaosynth import presets
 from chaosynth.embedding.skill import SELECT_METHODS, SERIES_SELECT, SERIES_TUNE_KH
 from chaosynth.errors import InputError
+
+if TYPE_CHECKING:
+    from chaosynth.embedding.skill import SkillSelection
+    from chaosynth.io.series import Series
 
 __all__ = ["VIDEO_SUFFIXES", "find_skeleton", "input_kind", "is_video", "load_for_model", "resolve_select",
            "select_option", "selection_line", "tune_kh_option"]  # fmt: skip
@@ -57,7 +62,7 @@ def find_skeleton(amc: Path) -> Path:
     raise InputError(f"{amc.name}: no skeleton found beside it (looked for {names}); pass --asf SKELETON.asf")
 
 
-def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH):
+def load_for_model(path: str, *, min_length: int = presets.SERIES_MIN_LENGTH) -> tuple[Series, list[str]]:
     """Read a series file and check it can be modelled; errors name the file."""
     from chaosynth.io.series import read_series
 
@@ -90,7 +95,7 @@ tune_kh_option = click.option(
 )
 
 
-def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) -> str:
+def resolve_select(select: str | None, *, fixed: bool, n_samples: int, kernel: bool = True) -> str:
     """The explicit method, else skill unless lags/dims are fixed, the model is a baseline or the series too short."""
     from chaosynth.embedding.skill import enough_samples
 
@@ -99,7 +104,7 @@ def resolve_select(select, *, fixed: bool, n_samples: int, kernel: bool = True) 
     return "mi-fnn" if fixed or not kernel or not enough_samples(n_samples) else SERIES_SELECT
 
 
-def selection_line(sel) -> str:
+def selection_line(sel: SkillSelection) -> str:
     """One line: both choices and their held-out errors."""
 
     def fmt(est):

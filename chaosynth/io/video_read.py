@@ -11,6 +11,7 @@ frames sorted by name (numbers compared as numbers).
 
 from __future__ import annotations
 
+import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
@@ -193,7 +194,9 @@ def _check_size(path, index: int, arr: np.ndarray, first: tuple) -> None:
 # --------------------------------------------------------------------------- reading
 
 
-def iter_video_frames(path, *, gray: bool = False, max_frames: int | None = None) -> Iterator[np.ndarray]:
+def iter_video_frames(
+    path: str | os.PathLike[str], *, gray: bool = False, max_frames: int | None = None
+) -> Iterator[np.ndarray]:
     """Yield the frames of a video or PNG folder one at a time.
 
     Parameters
@@ -247,7 +250,7 @@ def iter_video_frames(path, *, gray: bool = False, max_frames: int | None = None
         src.close()
 
 
-def read_video(path, *, gray: bool = False, max_frames: int | None = None) -> Clip:
+def read_video(path: str | os.PathLike[str], *, gray: bool = False, max_frames: int | None = None) -> Clip:
     """Read a whole clip into memory.
 
     Parameters
@@ -330,7 +333,7 @@ def read_video(path, *, gray: bool = False, max_frames: int | None = None) -> Cl
     return Clip(frames=video, fps=fps, source=Path(path), timestamps=stamps)
 
 
-def probe_video(path) -> VideoInfo:
+def probe_video(path: str | os.PathLike[str]) -> VideoInfo:
     """Frame count, size, channels and frame rate without decoding.
 
     Parameters

@@ -36,6 +36,7 @@ from pathlib import Path
 from typing import Literal, Protocol
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import InputError, ParameterError
 from chaosynth.io._pyav import _AVBackend, _short
@@ -61,7 +62,7 @@ def _output_kind(path) -> str:
     return kinds[ext]
 
 
-def output_kind(path) -> str:
+def output_kind(path: str | os.PathLike[str]) -> str:
     """Writer chosen for ``path``: "ffv1", "h264", "gif" or "png" (a folder).
 
     Raises
@@ -266,7 +267,7 @@ class VideoWriter:
             raise
         self._atomic = atomic
 
-    def write(self, frame) -> None:
+    def write(self, frame: ArrayLike) -> None:
         """Append one frame.
 
         Parameters
@@ -306,7 +307,7 @@ class VideoWriter:
         gc.collect()
 
 
-def write_video(path, frames, fps, *, crf: int = 18) -> None:
+def write_video(path: str | os.PathLike[str], frames: ArrayLike, fps: float, *, crf: int = 18) -> None:
     """Write a clip; the format follows the extension (see the module notes).
 
     Parameters

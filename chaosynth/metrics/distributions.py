@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
-from typing import Callable
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _CHUNK_ELEMS, _array, _chunk, _video
@@ -53,7 +55,7 @@ def _log_shape(psd: np.ndarray) -> np.ndarray:
     return np.log10(norm + 1e-10)
 
 
-def spectrum_distance(a, b, *, nperseg: int = 32, max_pixels: int = 16384) -> float:
+def spectrum_distance(a: ArrayLike, b: ArrayLike, *, nperseg: int = 32, max_pixels: int = 16384) -> float:
     """Distance between the mean temporal power spectra of two clips.
 
     Per-pixel Welch spectra over time (Hann window, ``nperseg`` frames, half
@@ -103,7 +105,7 @@ def _histograms(v: np.ndarray) -> np.ndarray:
     return hist
 
 
-def histogram_distance(a, b) -> float:
+def histogram_distance(a: ArrayLike, b: ArrayLike) -> float:
     """Earth-mover distance between intensity histograms, in grey levels.
 
     Values are rounded and clipped to the integers 0..255; per channel the
@@ -132,7 +134,7 @@ def histogram_distance(a, b) -> float:
     return float(np.abs(cx - cy).sum(axis=1).mean())
 
 
-def self_reference(source, fn: Callable, **kwargs) -> float:
+def self_reference(source: ArrayLike, fn: Callable[..., float], **kwargs: Any) -> float:
     """``fn(first half, second half)`` of the source: the source-to-itself scale.
 
     Parameters

@@ -25,13 +25,19 @@ to the file's order, choosing the Euler triple nearest the previous frame).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import InputError
 from chaosynth.mocap.formats.bvh import BVH
 from chaosynth.mocap.skeleton import ROOT, Bone, Skeleton, Units, _frozen
+
+if TYPE_CHECKING:
+    from chaosynth.params import PredictParams
 
 #: Candidate length units of a BVH file, metres per unit (the one putting the rest pose nearest
 #: :data:`HUMAN_HEIGHT` is taken).
@@ -63,12 +69,12 @@ class BVHModel:
     columns: np.ndarray
     unit: str
 
-    def values(self, motion=None) -> np.ndarray:
+    def values(self, motion: ArrayLike | None = None) -> np.ndarray:
         """``Motion.values [shape=(T, C)]`` of a BVH motion block (default the file's)."""
         m = self.bvh.motion if motion is None else np.asarray(motion, dtype=np.float64)
         return m[:, self.columns]
 
-    def motion(self, values) -> np.ndarray:
+    def motion(self, values: ArrayLike) -> np.ndarray:
         """The BVH motion block ``[shape=(T, N)]`` of ``values [shape=(T, C)]``."""
         v = np.asarray(values, dtype=np.float64)
         out = np.zeros((len(v), self.bvh.motion.shape[1]))
@@ -196,12 +202,12 @@ def synthesize_bvh(
     model: BVHModel,
     n_total: int,
     *,
-    params=None,
+    params: PredictParams | None = None,
     start: int | None = None,
     limits: str = "observed",
     model_options: dict | None = None,
-    on_stage=None,
-):
+    on_stage: Callable[[str], None] | None = None,
+) -> tuple[np.ndarray, np.ndarray, dict]:
     """Continue the motion of a BVH file (:func:`~chaosynth.mocap.pipeline.synthesize_motion` on its channels).
 
     Parameters

@@ -5,9 +5,15 @@ Every figure has titled axes with units and a legend, so it reads without the co
 
 from __future__ import annotations
 
+import os
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from chaosynth.plots.backend import _plt, _save
+
+if TYPE_CHECKING:
+    from chaosynth.embedding.estimate import EmbeddingEstimate
 
 __all__ = ["delay_points", "plot_series_analysis"]
 
@@ -19,7 +25,13 @@ def delay_points(x1: np.ndarray, lag: int, n: int = 3) -> np.ndarray:
 
 
 def plot_series_analysis(
-    path, x: np.ndarray, est, *, names: list[str], max_channels: int = 6, trajectory: np.ndarray | None = None
+    path: str | os.PathLike[str],
+    x: np.ndarray,
+    est: EmbeddingEstimate,
+    *,
+    names: list[str],
+    max_channels: int = 6,
+    trajectory: np.ndarray | None = None,
 ) -> None:
     """MI curves, dimension curves and a 3-D delay projection of the first channel.
 

@@ -15,6 +15,7 @@ colour bars, legends):
 
 from __future__ import annotations
 
+import os
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,7 +82,12 @@ class AttractorView:
 
 
 def attractor_projection(
-    rows: np.ndarray, trajectory: np.ndarray, start: np.ndarray, box, *, width: int | None = None
+    rows: np.ndarray,
+    trajectory: np.ndarray,
+    start: np.ndarray,
+    box: tuple[int, int, int, int],
+    *,
+    width: int | None = None,
 ) -> AttractorView:
     """Project delay rows and a forecast trajectory on the rows' first three principal components.
 
@@ -148,7 +154,7 @@ def _map(ax, fig, data, const, frame_hw, title, label, marker=None, box=None):
 
 
 def plot_video_analysis(
-    path,
+    path: str | os.PathLike[str],
     *,
     lag_map: np.ndarray,
     dim_map: np.ndarray,

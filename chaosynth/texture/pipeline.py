@@ -8,9 +8,10 @@ and a dask cluster.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 import time
+from collections.abc import Callable, Iterable, Iterator, Sequence
 from dataclasses import dataclass
-from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
@@ -103,7 +104,11 @@ def patch_failure(index: int, box: tuple[int, int, int, int], exc: BaseException
 
 
 def run_patches(
-    tasks: Iterable[PatchTask], boxes, executor=None, *, in_flight: int | None = None
+    tasks: Iterable[PatchTask],
+    boxes: Sequence[tuple[int, int, int, int]],
+    executor: cf.Executor | None = None,
+    *,
+    in_flight: int | None = None,
 ) -> Iterator[tuple[int, np.ndarray, dict]]:
     """Results of :func:`synthesize_patch` over ``tasks``, in task order.
 
@@ -125,7 +130,12 @@ def run_patches(
 
 
 def pixel_maps_streamed(
-    frames: np.ndarray, *, options: dict, executor=None, chunk_pixels: int | None = None, in_flight: int | None = None
+    frames: np.ndarray,
+    *,
+    options: dict,
+    executor: cf.Executor | None = None,
+    chunk_pixels: int | None = None,
+    in_flight: int | None = None,
 ) -> PixelMaps:
     """:func:`chaosynth.texture.estimate.estimate_pixel_maps` (the one pixel-map pass), kept under this name.
 
@@ -169,7 +179,7 @@ def synthesize_texture(
     patch: int | None = None,
     overlap: int | None = None,
     start: int | None = None,
-    executor=None,
+    executor: cf.Executor | None = None,
     on_progress: Callable[[int, int], None] | None = None,
     on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict]:

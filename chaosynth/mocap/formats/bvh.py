@@ -24,9 +24,11 @@ from __future__ import annotations
 
 import os
 import re
+from collections.abc import Iterable
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.io.atomic import atomic_path
@@ -96,7 +98,7 @@ class BVH:
 def write_bvh(
     path: str | os.PathLike,
     skeleton: Skeleton,
-    values,
+    values: ArrayLike,
     fps: float = MOCAP_FPS,
     *,
     rotation_order: str = "ZXY",
@@ -222,7 +224,7 @@ class NumberFormat:
     prefix: str = ""
     suffix: str = ""
 
-    def row(self, values) -> str:
+    def row(self, values: Iterable[float]) -> str:
         """One motion line for ``values`` in this format (without the newline)."""
         if self.fixed:
             parts = [f"{x:.{self.decimals}f}" for x in values]
@@ -420,7 +422,7 @@ def read_bvh(path: str | os.PathLike) -> BVH:
                np.array(rows, dtype=float).reshape(n_frames, n_ch), frame_time, layout)  # fmt: skip
 
 
-def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion, *, keep: int | None = None) -> None:
+def write_bvh_like(path: str | os.PathLike, bvh: BVH, motion: ArrayLike, *, keep: int | None = None) -> None:
     """Write ``motion`` in the layout of the file ``bvh`` was read from, atomically.
 
     The hierarchy and ``Frame Time`` lines are copied verbatim, ``Frames:``
