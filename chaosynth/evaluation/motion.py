@@ -11,7 +11,8 @@ errors.  The protocols themselves are :func:`chaosynth.evaluation.protocol.run_p
 from __future__ import annotations
 
 import inspect
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -30,6 +31,9 @@ from chaosynth.evaluation.protocol import (
 from chaosynth.metrics._common import _ratio
 from chaosynth.params import PredictParams
 from chaosynth.presets import MOCAP_FPS, MOCAP_MIN_FRAMES
+
+if TYPE_CHECKING:
+    from chaosynth.mocap.skeleton import Skeleton
 
 __all__ = ["HORIZONS", "MIN_TRAIN", "evaluate_motion"]
 
@@ -56,14 +60,14 @@ def _encoded_video(series: np.ndarray, ref: np.ndarray) -> np.ndarray:
 
 
 def evaluate_motion(
-    skeleton,
+    skeleton: Skeleton,
     values: np.ndarray,
     methods: Mapping[str, PredictParams],
     *,
     fps: float = MOCAP_FPS,
     train_fraction: float = DEFAULT_TRAIN_FRACTION,
     length: float = DEFAULT_LENGTH,
-    synth_options: Mapping | None = None,
+    synth_options: Mapping[str, Any] | None = None,
     on_progress: Progress | None = None,
     keep_outputs: bool = False,
 ) -> Evaluation:

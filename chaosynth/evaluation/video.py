@@ -11,7 +11,8 @@ in-sample: MSE and PSNR.  The protocols themselves are
 
 from __future__ import annotations
 
-from typing import Mapping
+import concurrent.futures as cf
+from collections.abc import Mapping, Sequence
 
 import numpy as np
 
@@ -43,7 +44,12 @@ APPEARANCE_MIN_SIDE = 7
 
 
 def prepare_frames(
-    frames: np.ndarray, *, crop=None, downscale: int = 1, max_frames: int | None = None, gray: bool = False
+    frames: np.ndarray,
+    *,
+    crop: Sequence[int] | None = None,
+    downscale: int = 1,
+    max_frames: int | None = None,
+    gray: bool = False,
 ) -> tuple[np.ndarray, list[str]]:
     """Crop, block-average and shorten a clip before evaluation; says what it did.
 
@@ -110,7 +116,7 @@ def evaluate_video(
     length: float = DEFAULT_LENGTH,
     patch: int | None = None,
     overlap: int | None = None,
-    executor=None,
+    executor: cf.Executor | None = None,
     on_progress: Progress | None = None,
     keep_outputs: bool = False,
 ) -> Evaluation:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _CHUNK_ELEMS, _chunk, _f64, _same_frame_shape, _video
@@ -87,7 +88,12 @@ def _nearest_exact(bound: np.ndarray, queries: np.ndarray, refs: np.ndarray):
 
 
 def near_copies(
-    source, synth, threshold: float | None = None, *, fraction_of_median: float = 0.25, max_dims: int = 12288
+    source: ArrayLike,
+    synth: ArrayLike,
+    threshold: float | None = None,
+    *,
+    fraction_of_median: float = 0.25,
+    max_dims: int = 12288,
 ) -> dict:
     """Which synthesized frames are (near) copies of source frames.
 

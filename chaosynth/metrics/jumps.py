@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _chunk, _diffable, _ratio, _video
@@ -10,7 +11,7 @@ from chaosynth.metrics._common import _chunk, _diffable, _ratio, _video
 __all__ = ["frame_jumps", "jump_excess"]
 
 
-def frame_jumps(video) -> np.ndarray:
+def frame_jumps(video: ArrayLike) -> np.ndarray:
     """Mean absolute difference between consecutive frames.
 
     Parameters
@@ -32,7 +33,7 @@ def frame_jumps(video) -> np.ndarray:
     return out
 
 
-def jump_excess(source, output, *, percentile: float = 99.0) -> dict:
+def jump_excess(source: ArrayLike, output: ArrayLike, *, percentile: float = 99.0) -> dict:
     """Output frame-to-frame jumps larger than the source's own large jumps.
 
     Parameters

@@ -2,6 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+from numpy.typing import ArrayLike
+
 from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
 from chaosynth.metrics._common import _ratio, _same_frame_shape, _video
@@ -30,11 +35,11 @@ def _borders_arg(patch_borders):
 
 
 def texture_report(
-    source,
-    synth_full,
+    source: ArrayLike,
+    synth_full: ArrayLike,
     *,
     n_source: int,
-    patch_borders=None,
+    patch_borders: tuple[Sequence[int], Sequence[int]] | Mapping[str, Any] | None = None,
     window: int | None = None,
     near_copy_threshold: float | None = None,
 ) -> dict:

@@ -2,7 +2,11 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import cast
+
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics._common import _chunk, _diffable, _ratio, _same_frame_shape, _video
@@ -92,7 +96,15 @@ def _seam_sums(v: np.ndarray, xs: np.ndarray, ys: np.ndarray):
     return bsum, bcnt, tsum, tcnt
 
 
-def seam_ratio(video, patch: int | None = None, stride: int | None = None, offset=0, *, xs=None, ys=None) -> float:
+def seam_ratio(
+    video: ArrayLike,
+    patch: int | None = None,
+    stride: int | None = None,
+    offset: int | tuple[int, int] = 0,
+    *,
+    xs: Sequence[int] | None = None,
+    ys: Sequence[int] | None = None,
+) -> float:
     """Mean |gradient| across patch-border lines over the mean |gradient| elsewhere.
 
     Parameters
@@ -118,20 +130,32 @@ def seam_ratio(video, patch: int | None = None, stride: int | None = None, offse
     if xs is None and ys is None:
         if patch is None:
             raise ParameterError("seam_ratio: give either patch (and stride/offset) or xs/ys border positions")
-        oy, ox = (offset, offset) if np.ndim(offset) == 0 else tuple(offset)
+        if np.ndim(offset) == 0:
+            oy = ox = cast(int, offset)
+        else:
+            oy, ox = cast("tuple[int, int]", offset)
         xs = grid_borders(w, patch, stride, ox)
         ys = grid_borders(h, patch, stride, oy)
-    xs = _border_list([] if xs is None else xs, "xs", w)
-    ys = _border_list([] if ys is None else ys, "ys", h)
-    if xs.size == 0 and ys.size == 0:
+    bx = _border_list([] if xs is None else xs, "xs", w)
+    by = _border_list([] if ys is None else ys, "ys", h)
+    if bx.size == 0 and by.size == 0:
         raise ParameterError(f"seam_ratio: no border line inside the {w}x{h} frame")
-    bsum, bcnt, tsum, tcnt = _seam_sums(v, xs, ys)
+    bsum, bcnt, tsum, tcnt = _seam_sums(v, bx, by)
     if tcnt == bcnt:
         raise ParameterError("seam_ratio: every line is a border; nothing left to compare with")
     return _ratio(bsum / bcnt, (tsum - bsum) / (tcnt - bcnt))
 
 
-def seam_ratio_change(source, output, xs=None, ys=None, *, patch=None, stride=None, offset=0) -> float:
+def seam_ratio_change(
+    source: ArrayLike,
+    output: ArrayLike,
+    xs: Sequence[int] | None = None,
+    ys: Sequence[int] | None = None,
+    *,
+    patch: int | None = None,
+    stride: int | None = None,
+    offset: int | tuple[int, int] = 0,
+) -> float:
     """``seam_ratio(output) / seam_ratio(source) - 1`` on the same border lines.
 
     Parameters
@@ -150,5 +174,8 @@ def seam_ratio_change(source, output, xs=None, ys=None, *, patch=None, stride=No
     s = _video(source, "source")
     o = _video(output, "output")
     _same_frame_shape(s, o, "source", "output")
-    kw = dict(patch=patch, stride=stride, offset=offset, xs=xs, ys=ys)
-    return seam_ratio(o, **kw) / seam_ratio(s, **kw) - 1.0
+    return (
+        seam_ratio(o, patch=patch, stride=stride, offset=offset, xs=xs, ys=ys)
+        / seam_ratio(s, patch=patch, stride=stride, offset=offset, xs=xs, ys=ys)
+        - 1.0
+    )

@@ -14,6 +14,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.mocap.kinematics import local_rotations, root_transform
@@ -36,7 +37,7 @@ def _check_order(rotation_order: str) -> str:
     return order
 
 
-def bvh_motion(skeleton: Skeleton, values, *, rotation_order: str = "ZXY", units: str = "cm") -> np.ndarray:
+def bvh_motion(skeleton: Skeleton, values: ArrayLike, *, rotation_order: str = "ZXY", units: str = "cm") -> np.ndarray:
     """BVH channel values for AMC ``values`` (the MOTION block of :func:`~chaosynth.mocap.formats.bvh.write_bvh`).
 
     Parameters

@@ -19,10 +19,15 @@ in the recording, and a foot on the ground can slide a little.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.presets import MOCAP_FPS
+
+if TYPE_CHECKING:
+    from chaosynth.mocap.skeleton import Skeleton
 
 #: Seam blending defaults: steps above this multiple of the recording's largest per-frame change are
 #: blended, over this many seconds.
@@ -79,7 +84,7 @@ def blend_seams(
 
 
 def plant_feet(
-    skeleton,
+    skeleton: Skeleton,
     values: np.ndarray,
     start: int,
     *,
@@ -156,7 +161,12 @@ SPREAD_BAND = (0.85, 1.15)
 
 
 def match_spread(
-    series: np.ndarray, start: int, reference: np.ndarray, *, band=SPREAD_BAND, min_frames: int = 0
+    series: np.ndarray,
+    start: int,
+    reference: np.ndarray,
+    *,
+    band: tuple[float, float] = SPREAD_BAND,
+    min_frames: int = 0,
 ) -> tuple[np.ndarray, list[int]]:
     """Bring each channel's spread over the continuation back into ``band`` times the recording's.
 

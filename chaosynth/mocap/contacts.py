@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from chaosynth import presets
@@ -19,7 +21,7 @@ def keep_contacts(
     softness: float = 0.01,
     leak: float = 0.6,
     fps: float = presets.MOCAP_FPS,
-    feet=None,
+    feet: Sequence[str] | None = None,
 ) -> tuple[np.ndarray, float]:
     """Move the root so that clamping joint limits does not drag the supporting foot.
 

@@ -9,6 +9,7 @@ continuation to :func:`observed_limits`, ``"asf"`` every frame to the ASF limits
 from __future__ import annotations
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.mocap.motion import clamp_to_limits
 from chaosynth.mocap.rotations import wrap_degrees
@@ -22,7 +23,7 @@ LIMITS = ("observed", "asf", "none")
 DEFAULT_LIMITS = "observed"
 
 
-def observed_limits(skeleton: Skeleton, values) -> np.ndarray:
+def observed_limits(skeleton: Skeleton, values: ArrayLike) -> np.ndarray:
     """ASF limits widened to the range ``values`` reach (angles wrapped as :func:`clamp_to_limits` does).
 
     Returns

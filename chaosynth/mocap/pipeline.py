@@ -39,6 +39,7 @@ The pieces live in modules of one idea each, whose names this module re-exports:
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from typing import Callable
 
 import numpy as np
@@ -103,7 +104,7 @@ def synthesize_motion(
     contacts: bool = True,
     blend: bool = True,
     spread: bool = True,
-    detrend=MOCAP_DETREND,
+    detrend: float | Sequence[str] | None = MOCAP_DETREND,
     model_options: dict | None = None,
     fps: float | None = None,
     on_stage: Callable[[str], None] | None = None,

@@ -11,6 +11,7 @@ import time
 from typing import Callable
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth import presets
 from chaosynth.errors import ParameterError
@@ -50,7 +51,7 @@ def encode_positions(positions: np.ndarray, reference: int) -> np.ndarray:
     return rel.reshape(len(p), -1)
 
 
-def decode_positions(series: np.ndarray, reference: int, reference_start) -> np.ndarray:
+def decode_positions(series: np.ndarray, reference: int, reference_start: ArrayLike) -> np.ndarray:
     """Inverse of :func:`encode_positions`; the reference starts at ``reference_start`` (row 0)."""
     s = np.asarray(series, dtype=np.float64)
     rel = s.reshape(len(s), -1, 3).copy()
@@ -62,7 +63,7 @@ def decode_positions(series: np.ndarray, reference: int, reference_start) -> np.
 
 
 def synthesize_positions(
-    positions,
+    positions: ArrayLike,
     n_total: int,
     *,
     reference: int = 0,

@@ -13,6 +13,7 @@ from typing import Iterator
 
 import cv2
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.mocap.kinematics import forward_kinematics, joint_names, parent_indices
@@ -108,7 +109,7 @@ def _fade(colours, ages) -> list:
 
 def iter_stick_figure(
     skeleton: Skeleton,
-    values,
+    values: ArrayLike,
     *,
     size: tuple[int, int] = (480, 360),
     trail: int = 30,
@@ -179,7 +180,7 @@ def _frames(skeleton, pos, cam, size, trail, grid, extent) -> Iterator[np.ndarra
 
 def render_stick_figure(
     skeleton: Skeleton,
-    values,
+    values: ArrayLike,
     *,
     size: tuple[int, int] = (480, 360),
     trail: int = 30,
@@ -226,7 +227,7 @@ def render_stick_figure(
     gen = iter_stick_figure(skeleton, values, size=size, trail=trail, projection=projection, azimuth=azimuth,
                             elevation=elevation, distance=distance, fov=fov, follow=follow, grid=grid)  # fmt: skip
     first = next(gen)
-    t = 1 if np.ndim(values) == 1 else len(values)
+    t = 1 if np.ndim(values) == 1 else np.shape(values)[0]
     out = np.empty((t,) + first.shape, np.uint8)
     out[0] = first
     for i, img in enumerate(gen, 1):

@@ -6,8 +6,10 @@ What goes in it is described in :mod:`chaosynth.report`.
 from __future__ import annotations
 
 import json
+import os
 from pathlib import Path
 
+from chaosynth.evaluation.protocol import Evaluation
 from chaosynth.io.atomic import atomic_path
 from chaosynth.jsonsafe import jsonable
 from chaosynth.plots.evaluation import (
@@ -25,7 +27,7 @@ from chaosynth.report.page import _page
 __all__ = ["write_report"]
 
 
-def write_report(directory, ev, summary: dict, *, title: str) -> Path:
+def write_report(directory: str | os.PathLike[str], ev: Evaluation, summary: dict, *, title: str) -> Path:
     """Write the report folder for an :class:`~chaosynth.evaluate.Evaluation`.
 
     Parameters

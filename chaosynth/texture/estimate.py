@@ -9,6 +9,7 @@ exactly what each patch would compute for itself.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 from dataclasses import dataclass
 
 import numpy as np
@@ -74,7 +75,7 @@ def estimate_pixel_maps(
     frames: np.ndarray,
     *,
     options: dict | None = None,
-    executor=None,
+    executor: cf.Executor | None = None,
     chunk_pixels: int = CHUNK_PIXELS,
     in_flight: int | None = None,
 ) -> PixelMaps:

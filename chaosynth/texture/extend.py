@@ -8,6 +8,7 @@ by the new frames and prints one line.
 
 from __future__ import annotations
 
+import concurrent.futures as cf
 from collections.abc import Callable
 from typing import Any
 
@@ -40,7 +41,7 @@ def extend_clip(
     patch: int | None = None,
     overlap: int | None = None,
     jobs: int | None = None,
-    executor=None,
+    executor: cf.Executor | None = None,
     on_progress: Callable[[int, int], None] | None = None,
     on_stage: Callable[[str], None] | None = None,
 ) -> tuple[np.ndarray, dict[str, Any]]:

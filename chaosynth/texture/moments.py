@@ -23,6 +23,8 @@ it needs from the source is computed here once:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from chaosynth.errors import ParameterError
@@ -70,7 +72,9 @@ def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
     return out
 
 
-def patch_distance_tables(frames: np.ndarray, boxes, factor: int = 4) -> np.ndarray:
+def patch_distance_tables(
+    frames: np.ndarray, boxes: Sequence[tuple[int, int, int, int]], factor: int = 4
+) -> np.ndarray:
     """For every patch, the distance between every two source moments.
 
     Parameters

@@ -15,6 +15,7 @@ import os
 from dataclasses import dataclass, field
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.io.atomic import atomic_path
@@ -107,7 +108,7 @@ class Motion:
         """Channel names of the skeleton, in ``values`` column order."""
         return self.skeleton.channel_names()
 
-    def with_values(self, values, *, keep: int = 0) -> Motion:
+    def with_values(self, values: ArrayLike, *, keep: int = 0) -> Motion:
         """Same skeleton, header, bone order and fps; new values, frames numbered on from the first one's.
 
         The verbatim text of the first ``keep`` frames is carried, for the
