@@ -39,7 +39,20 @@ from chaosynth.errors import InputError
 @tune_kh_option
 @quiet_option
 @json_option
-def command(input, max_lag, max_dim, dim_method, plot, pixel, gray, force, select, tune_kh, quiet, as_json):
+def command(
+    input: str,
+    max_lag: int | None,
+    max_dim: int,
+    dim_method: str,
+    plot: str | None,
+    pixel: str | None,
+    gray: bool,
+    force: bool,
+    select: str | None,
+    tune_kh: bool,
+    quiet: bool,
+    as_json: bool,
+) -> None:
     """Estimate the delay and embedding dimension of every channel of INPUT.
 
     INPUT is a series (CSV, NPY, text) or a video; for a video every pixel is a

@@ -6,6 +6,8 @@ subsampled: :mod:`chaosynth.analysis`).
 
 from __future__ import annotations
 
+import os
+
 import click
 
 from chaosynth.analysis import MAX_PIXELS, MIN_FRAMES, PATCH  # noqa: F401 - importable here as before
@@ -21,7 +23,18 @@ def _parse_pixel(value: str) -> tuple[int, int]:
     return r, c
 
 
-def analyze_video(path, *, max_lag, max_dim, dim_method, plot, pixel, gray, quiet, as_json):
+def analyze_video(
+    path: str | os.PathLike[str],
+    *,
+    max_lag: int | None,
+    max_dim: int,
+    dim_method: str,
+    plot: str | None,
+    pixel: str | None,
+    gray: bool,
+    quiet: bool,
+    as_json: bool,
+) -> None:
     """Analyse the clip at ``path``; print JSON or a short text summary, and write ``plot``."""
     from chaosynth.analysis import analyze_video as analyse
     from chaosynth.io.paths import input_file

@@ -14,7 +14,7 @@ import concurrent.futures as cf
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -34,6 +34,9 @@ from chaosynth.cli.options import (
 )
 from chaosynth.errors import ChaosynthError, InputError
 from chaosynth.presets import TEXTURE_MIN_FRAMES as MIN_FRAMES  # noqa: F401 (kept importable)
+
+if TYPE_CHECKING:
+    from chaosynth.params import PredictParams
 
 WRITABLE = (".avi", ".mkv", ".mp4", ".gif")
 
@@ -95,12 +98,12 @@ def process_clip(
     out: Path,
     *,
     frames_factor: float,
-    patch: int,
-    overlap: int,
+    patch: int | None,
+    overlap: int | None,
     gray: bool,
-    params,
+    params: PredictParams,
     crf: int,
-    executor,
+    executor: cf.Executor | None,
     quiet: bool,
     jobs: int | None = None,
 ) -> dict:
@@ -180,24 +183,24 @@ def process_clip(
 @json_option
 @click.pass_context
 def command(
-    ctx,
+    ctx: click.Context,
     /,
-    folder,
-    outdir,
-    frames_factor,
-    pattern,
-    ext,
-    patch,
-    overlap,
-    jobs,
-    scheduler,
-    gray,
-    crf,
-    quiet,
-    force,
-    as_json,
-    **kw,
-):
+    folder: str,
+    outdir: str,
+    frames_factor: float,
+    pattern: str,
+    ext: str | None,
+    patch: int | None,
+    overlap: int | None,
+    jobs: int | None,
+    scheduler: str | None,
+    gray: bool,
+    crf: int,
+    quiet: bool,
+    force: bool,
+    as_json: bool,
+    **kw: Any,
+) -> None:
     """Extend every clip in FOLDER matching --pattern to --frames-factor times its length.
 
     One status line per clip (done / skipped / failed: reason) and a final

@@ -16,6 +16,7 @@ import importlib
 import math
 import tomllib
 from pathlib import Path
+from typing import IO, Any
 
 import click
 
@@ -23,7 +24,7 @@ import click
 class ConfigError(click.UsageError):
     """A bad --config file: shown as one ``Error: ...`` line, exit code 2."""
 
-    def show(self, file=None) -> None:
+    def show(self, file: IO[Any] | None = None) -> None:
         """Print the error as one ``Error: ...`` line on stderr (or ``file``)."""
         click.echo(f"Error: {self.format_message()}", err=True, file=file)
 
@@ -62,7 +63,7 @@ def option_names(cmd: click.Command) -> dict[str, click.Option]:
     return out
 
 
-def check_value(value, opt: click.Option, cmd: click.Command, where: str):
+def check_value(value: Any, opt: click.Option, cmd: click.Command, where: str) -> Any:
     """``value`` converted by ``opt``'s type, or :class:`ConfigError` naming ``where``."""
     t = opt.type
     if opt.is_flag and not opt.count:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -22,6 +23,9 @@ from chaosynth.cli.options import (
     quiet_option,
 )
 from chaosynth.errors import InputError, ParameterError
+
+if TYPE_CHECKING:
+    from chaosynth.params import PredictParams
 
 #: Methods in table order when --methods is not given (then any other registered one).
 METHOD_ORDER = (
@@ -74,7 +78,7 @@ def command_defaults(ctx: click.Context | None, name: str) -> dict:
     return out
 
 
-def method_params(defaults: dict, methods: list[str], **extra):
+def method_params(defaults: dict, methods: list[str], **extra: Any) -> dict[str, PredictParams]:
     """One PredictParams per method: the command's defaults with ``method`` replaced."""
     from chaosynth.cli.options import predict_params
 
@@ -172,24 +176,24 @@ class _Stages:
 @json_option
 @click.pass_context
 def command(
-    ctx,
-    input,
-    methods,
-    train_fraction,
-    length,
-    report,
-    gray,
-    crop,
-    downscale,
-    max_frames,
-    asf,
-    fps,
-    jobs,
-    scheduler,
-    quiet,
-    force,
-    as_json,
-):
+    ctx: click.Context,
+    input: str,
+    methods: str | None,
+    train_fraction: float,
+    length: float,
+    report: str | None,
+    gray: bool,
+    crop: str | None,
+    downscale: int,
+    max_frames: int | None,
+    asf: str | None,
+    fps: float | None,
+    jobs: int | None,
+    scheduler: str | None,
+    quiet: bool,
+    force: bool,
+    as_json: bool,
+) -> None:
     """Compare forecasting methods on INPUT: one row per method.
 
     INPUT is a video, an AMC motion (its ASF beside it) or a series (CSV, NPY,

@@ -87,7 +87,7 @@ class _Group(click.Group):
     expose_value=False,
     help="TOML file of defaults: one [command] table each (flags on the command line win).",
 )
-def main():
+def main() -> None:
     """Make short recordings of repetitive motion last as long as you like.
 
     Each pixel (or mocap channel) is treated as a time series of a deterministic

@@ -5,6 +5,7 @@ from __future__ import annotations
 import re
 import time
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -149,27 +150,27 @@ def _reference_index(value: str | None, joints: list[str], path: Path) -> int:
 @force_option
 @json_option
 def command(
-    input,
-    asf,
-    output,
-    frames,
-    start,
-    fps,
-    bvh,
-    render,
-    render_fps,
-    size,
-    positions,
-    reference_joint,
-    limits,
-    standardize,
-    scheduler,
-    held_out,
-    quiet,
-    force,
-    as_json,
-    **kw,
-):
+    input: str | None,
+    asf: str | None,
+    output: str | None,
+    frames: int,
+    start: int | None,
+    fps: float,
+    bvh: str | None,
+    render: str | None,
+    render_fps: float,
+    size: str,
+    positions: str | None,
+    reference_joint: str | None,
+    limits: str,
+    standardize: str,
+    scheduler: str | None,
+    held_out: bool,
+    quiet: bool,
+    force: bool,
+    as_json: bool,
+    **kw: Any,
+) -> None:
     """Extend the motion INPUT (.amc or .bvh) to FRAMES frames.
 
     The output starts with the input frames 0..START, as recorded, and

@@ -106,10 +106,10 @@ def texture_grid_options(f: F) -> F:
 
 
 @overload
-def model_options(f: F, **defaults: Any) -> F: ...
+def model_options(f: None = None, /, **defaults: Any) -> Callable[[F], F]: ...
 @overload
-def model_options(f: None = None, **defaults: Any) -> Callable[[F], F]: ...
-def model_options(f: F | None = None, **defaults: Any) -> F | Callable[[F], F]:
+def model_options(f: F, /, **defaults: Any) -> F: ...
+def model_options(f: F | None = None, /, **defaults: Any) -> F | Callable[[F], F]:
     """Options of the forecasting model, shared by series, texture, mocap and evaluate.
 
     Use as ``@model_options`` or ``@model_options(**presets.command_defaults("texture"))``

@@ -6,6 +6,7 @@ Reads, calls :func:`chaosynth.forecast.forecast_series`, writes, prints.
 from __future__ import annotations
 
 import time
+from typing import Any
 
 import click
 import numpy as np
@@ -55,7 +56,17 @@ def _given(name: str) -> bool:
 @quiet_option
 @force_option
 @json_option
-def command(input, steps, output, select, tune_kh, quiet, force, as_json, **kw):
+def command(
+    input: str,
+    steps: int,
+    output: str,
+    select: str | None,
+    tune_kh: bool,
+    quiet: bool,
+    force: bool,
+    as_json: bool,
+    **kw: Any,
+) -> None:
     """Forecast STEPS new samples of every channel of INPUT jointly.
 
     INPUT is CSV (header optional, one column per channel), NPY, or whitespace

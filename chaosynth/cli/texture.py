@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 from pathlib import Path
+from typing import Any
 
 import click
 
@@ -64,24 +65,24 @@ def default_output(inp: Path) -> Path:
 @force_option
 @json_option
 def command(
-    input,
-    output,
-    frames,
-    patch,
-    overlap,
-    jobs,
-    scheduler,
-    gray,
-    fps,
-    start,
-    input_frames,
-    continuation_only,
-    crf,
-    quiet,
-    force,
-    as_json,
-    **kw,
-):
+    input: str,
+    output: str | None,
+    frames: int,
+    patch: int | None,
+    overlap: int | None,
+    jobs: int | None,
+    scheduler: str | None,
+    gray: bool,
+    fps: float | None,
+    start: int | None,
+    input_frames: int | None,
+    continuation_only: bool,
+    crf: int,
+    quiet: bool,
+    force: bool,
+    as_json: bool,
+    **kw: Any,
+) -> None:
     """Extend the dynamic texture INPUT to FRAMES frames.
 
     The output starts with the input clip unchanged and continues it from its
