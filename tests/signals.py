@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -58,3 +59,13 @@ def ar_texture(
     for i in range(1, t):
         x[i] = phi * x[i - 1] + math.sqrt(1 - phi**2) * rng.standard_normal(shape)
     return mean + sd * x
+
+
+def tiny_sine_avi(path: Path, width: int = 16, frames: int = 20) -> Path:
+    """A small grey AVI of a drifting sine (``frames`` x ``width`` x ``width``), for CLI tests; returns ``path``."""
+    from chaosynth.io.video import write_video
+
+    t = np.arange(frames)[:, None, None, None]
+    x = np.arange(width)[None, None, :, None]
+    write_video(path, (120 + 90 * np.sin(t / 3 + x / 4)).astype(np.uint8).repeat(width, axis=1), 10)
+    return path

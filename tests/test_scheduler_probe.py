@@ -7,24 +7,18 @@ import socket
 import threading
 import time
 
-import numpy as np
 import pytest
 from click.testing import CliRunner
 
 from chaosynth.cli.main import main
+from signals import tiny_sine_avi
 
 pytest.importorskip("distributed", reason="the dask extra (pip install chaosynth[dask]) is not installed")
 
 
 @pytest.fixture
 def clip(tmp_path):
-    from chaosynth.io.video import write_video
-
-    t = np.arange(20)[:, None, None, None]
-    x = np.arange(16)[None, None, :, None]
-    p = tmp_path / "c.avi"
-    write_video(p, (120 + 90 * np.sin(t / 3 + x / 4)).astype(np.uint8).repeat(16, axis=1), 10)
-    return p
+    return tiny_sine_avi(tmp_path / "c.avi")
 
 
 @pytest.fixture

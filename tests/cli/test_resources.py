@@ -8,7 +8,7 @@ from click.testing import CliRunner
 
 from chaosynth import resources
 from chaosynth.cli.main import main
-from chaosynth.io.video import write_video
+from signals import tiny_sine_avi
 
 SAMPLES = __import__("pathlib").Path(__file__).resolve().parents[2] / "samples"
 
@@ -24,11 +24,7 @@ def _one_line(r, *needles):
 
 @pytest.fixture
 def clip(tmp_path):
-    t = np.arange(20)[:, None, None, None]
-    x = np.arange(16)[None, None, :, None]
-    p = tmp_path / "c.avi"
-    write_video(p, (120 + 90 * np.sin(t / 3 + x / 4)).astype(np.uint8).repeat(16, axis=1), 10)
-    return p
+    return tiny_sine_avi(tmp_path / "c.avi")
 
 
 @pytest.fixture
