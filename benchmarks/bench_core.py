@@ -181,72 +181,23 @@ def startup() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         csv = Path(tmp) / "lorenz1000.csv"
         np.savetxt(csv, lorenz(1000)[:, None], delimiter=",", header="x", comments="")
+        series = ["-m", "chaosynth.cli.main", "series", str(csv), "--steps", "100", "-o", str(Path(tmp) / "o.csv")]
+        series += ["--force", "-q"]
+        mi_fnn = [*series, "--select", "mi-fnn"]
+        env_all = {k: v for k, v in env.items() if k != "OPENBLAS_NUM_THREADS"}
         rows = [
             ("python -c 'import numpy'", wall(["-c", "import numpy"])),
             ("python -c 'import chaosynth.embedding'", wall(["-c", "import chaosynth.embedding"])),
             (
                 "chaosynth series lorenz1000.csv --steps 100 -o out.csv --select mi-fnn (start-up included)",
-                wall(
-                    [
-                        "-m",
-                        "chaosynth.cli.main",
-                        "series",
-                        str(csv),
-                        "--steps",
-                        "100",
-                        "-o",
-                        str(Path(tmp) / "o.csv"),
-                        "--force",
-                        "-q",
-                        "--select",
-                        "mi-fnn",
-                    ]
-                ),
+                wall(mi_fnn),
             ),
-        ]
-        env_all = {k: v for k, v in env.items() if k != "OPENBLAS_NUM_THREADS"}
-        rows.append(
             (
                 "same, OPENBLAS_NUM_THREADS unset (OpenBLAS starts its thread pool at import)",
-                wall(
-                    [
-                        "-m",
-                        "chaosynth.cli.main",
-                        "series",
-                        str(csv),
-                        "--steps",
-                        "100",
-                        "-o",
-                        str(Path(tmp) / "o.csv"),
-                        "--force",
-                        "-q",
-                        "--select",
-                        "mi-fnn",
-                    ],
-                    env=env_all,
-                ),
-            )
-        )
-        rows.append(
-            (
-                "same with the default --select skill (and N_n, h)",
-                wall(
-                    [
-                        "-m",
-                        "chaosynth.cli.main",
-                        "series",
-                        str(csv),
-                        "--steps",
-                        "100",
-                        "-o",
-                        str(Path(tmp) / "o.csv"),
-                        "--force",
-                        "-q",
-                    ],
-                    repeat=3,
-                ),
-            )
-        )
+                wall(mi_fnn, env=env_all),
+            ),
+            ("same with the default --select skill (and N_n, h)", wall(series, repeat=3)),
+        ]
     print("\n| command | wall s, best of 7 (3 for skill) | median |\n|---|---|---|")
     for name, (b, med) in rows:
         print(f"| `{name}` | {b:.3f} | {med:.3f} |")
