@@ -125,8 +125,8 @@ class _Stages:
 @click.option(
     "--methods",
     default=None,
-    help="Comma list of methods (default: all: kernel, lds, lds-stable, lds-noisefree, lds-det, pca-ar, "
-    "loop, last, video-texture).",
+    help="Comma list of methods (default: all: coherent (videos only), kernel, lds, lds-stable, lds-noisefree, "
+    "lds-det, pca-ar, loop, last, video-texture).",
 )
 @click.option(
     "--train-fraction",
