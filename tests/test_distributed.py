@@ -142,14 +142,25 @@ def _flaky(fn, task, marker_dir, index, mode):
 
 
 class _Injector(cf.Executor):
-    """Submits ``_flaky(fn, task, ...)`` instead of ``fn(task)``."""
+    """Submits ``_flaky(fn, task, ...)`` instead of ``fn(task)``.
 
-    def __init__(self, inner, *extra):
+    ``one_at_a_time`` waits for the previous task before submitting the next.
+    A worker that dies takes every task the scheduler had queued on it down
+    too, so with several tasks in flight a patch sharing the dying worker can
+    run out of retries first and be the one named; one task at a time, the
+    only task on the dying worker is the failing patch.
+    """
+
+    def __init__(self, inner, *extra, one_at_a_time=False):
         self.inner, self.extra = inner, extra
         self.max_workers = inner.max_workers
+        self.one_at_a_time, self.last = one_at_a_time, None
 
     def submit(self, fn, *args):
-        return self.inner.submit(_flaky, fn, *args, *self.extra)
+        if self.one_at_a_time and self.last is not None:
+            cf.wait([self.last])
+        self.last = self.inner.submit(_flaky, fn, *args, *self.extra)
+        return self.last
 
 
 @needs_dask
@@ -164,7 +175,8 @@ def test_failed_patch_is_retried(clip, serial, dask_ex, tmp_path, mode):
 @pytest.mark.parametrize("mode, why", [("die-always", "died"), ("raise-always", "this patch is cursed")])
 def test_patch_failing_for_good_is_named(clip, dask_ex, tmp_path, mode, why):
     with pytest.raises(ChaosynthError) as info:
-        synthesize_texture(clip, N_NEW, params=PARAMS, executor=_Injector(dask_ex, str(tmp_path), 4, mode))
+        ex = _Injector(dask_ex, str(tmp_path), 4, mode, one_at_a_time=True)
+        synthesize_texture(clip, N_NEW, params=PARAMS, executor=ex)
     msg = str(info.value)
     # patch 4 is the middle one of the 3x3 grid (patch 25, overlap 10): rows 15:40, columns 15:40
     assert msg.startswith("patch 4 (rows 15:40, columns 15:40)") and why in msg
