@@ -218,13 +218,14 @@ def select_by_skill(
     --------
     >>> import numpy as np
     >>> from chaosynth.embedding.skill import select_by_skill
-    >>> x = np.sin(2 * np.pi * np.arange(400) / 25)[:, None]
+    >>> t = np.arange(400)
+    >>> x = (np.sin(2 * np.pi * t / 25) + 0.5 * np.sin(2 * np.pi * t / 9.3))[:, None]
     >>> sel = select_by_skill(x)
     >>> sel.base.lags.tolist(), sel.base.dims.tolist()  # mutual information + FNN
-    ([4], [1])
+    ([3], [4])
     >>> sel.estimate.lags.tolist(), sel.estimate.dims.tolist()  # by held-out forecast error
-    ([5], [2])
-    >>> bool(sel.score <= sel.base_score)
+    ([4], [5])
+    >>> bool(sel.score < 0.8 * sel.base_score)
     True
     """
     from chaosynth.predict.kernel import KernelPredictor  # the predictor imports this package
