@@ -63,6 +63,7 @@ REACH = 2  # junction frames over which the gradient goes from the last frame's 
 RESTORE_CAP = 2.0  # at most this gain on the forecast's low-frequency contrast
 MIN_KEEP = 0.5  # a forecast keeping less of the last frame's contrast at its first step is not used
 RIDGE = 1e-3
+GRAIN_BAND = 0.08  # the first junction frame's gradient is within this share of the clip's mean
 
 
 @dataclass(frozen=True)
@@ -357,11 +358,17 @@ def gradient_targets(frames: np.ndarray, start: int, n: int, reach: int = REACH)
     spread frames) at junction frame ``reach - 1`` and staying there, so an
     untypical last frame (the HD flame crop's: half the clip's mean
     gradient) does not set the grain of the continuation, and it does not
-    change at once either.
+    change at once either.  The start is the last frame's gradient brought
+    within :data:`GRAIN_BAND` of the mean: the flame 320x180's last frame
+    has 1.27x the clip's mean gradient and the boiling-water crop's 0.78x,
+    so half-way there the first frame's grain was 1.15 and 0.89; from the
+    band's edge the step at the junction (0.19 and 0.14 of the mean) stays
+    below the largest frame-to-frame change of grain in those clips (99th
+    percentile 0.23 and 0.17).
     """
     t = frames.shape[0]
     ref = float(np.mean([gradient(f) for f in frames[:: max(1, -(-t // 25))]]))
-    last = gradient(frames[start])
+    last = float(np.clip(gradient(frames[start]), (1 - GRAIN_BAND) * ref, (1 + GRAIN_BAND) * ref))
     reach = max(1, int(reach))
     return (last + (ref - last) * np.minimum(1.0, np.arange(1, n + 1) / float(reach))).astype(np.float64)
 

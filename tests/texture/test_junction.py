@@ -8,9 +8,11 @@ import pytest
 from chaosynth.errors import ParameterError
 from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 from chaosynth.texture.junction import (
+    GRAIN_BAND,
     fit_local_model,
     forecast_frames,
     gradient,
+    gradient_targets,
     handover_weights,
     junction,
     match_gradient,
@@ -90,6 +92,22 @@ def test_junction_schedule():
     assert np.all(np.diff(jn.weights) <= 0)
     # every wave frame has the same gradient: the targets are that gradient
     assert np.allclose(jn.targets, gradient(clip[-1]), rtol=0.02)
+
+
+def test_gradient_targets_start_inside_the_clips_band():
+    """An untypical last frame: the first target is the band's edge nearest to it, then the clip's mean."""
+    clip = np.clip(np.rint(wave(40)), 0, 255).astype(np.uint8)
+    mean = gradient(clip[0])  # every frame of the wave has this gradient
+    for gain in (1.6, 0.5):  # a last frame with more (less) contrast: more (less) gradient
+        c = clip.copy()
+        c[-1] = np.clip(np.rint(127 + gain * (clip[-1].astype(float) - 127)), 0, 255).astype(np.uint8)
+        t = gradient_targets(c, 39, 4, reach=2)
+        edge = (1 + GRAIN_BAND) * mean if gain > 1 else (1 - GRAIN_BAND) * mean
+        ref = (39 * mean + gradient(c[-1])) / 40  # the targets' mean over the spread frames, last one included
+        assert abs(t[0] - (edge + ref) / 2) < 0.05 * mean  # half-way from the band's edge
+        assert np.allclose(t[1:], t[1], rtol=1e-9) and abs(t[1] - mean) < 0.05 * mean
+    # a typical last frame starts where it is
+    assert np.allclose(gradient_targets(clip, 39, 3, reach=2), gradient(clip[-1]), rtol=0.02)
 
 
 def test_unpredictable_clip_gets_no_forecast():
