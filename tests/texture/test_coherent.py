@@ -7,7 +7,7 @@ import pytest
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
-from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
+from chaosynth.texture.coherent import CoherentParams, merge_slivers, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
 from chaosynth.texture.seams import cut_mask, feather_weights, min_cut, smooth_cut
 
@@ -76,6 +76,10 @@ def test_random_noise_video_is_not_replayed():
         dict(w_jump=-1),
         dict(jump_cap=float("inf")),
         dict(fade_needed="yes"),
+        dict(w_cover=-0.5),
+        dict(cover_radius=-1),
+        dict(cover_track=1),
+        dict(merge_slivers="no"),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -226,3 +230,41 @@ def test_a_change_that_stays_under_the_cap_is_cut():
     blends_needed = sum(not _in_source(f, clip) for f in needed)
     blends_always = sum(not _in_source(f, clip) for f in always)
     assert blends_always > 10 and blends_needed <= 0.5 * blends_always
+
+
+def test_each_patch_uses_the_clip_evenly():
+    """Even use of the clip, known by construction: half the output resembles the clip's first half."""
+    import cv2
+
+    rng = np.random.default_rng(3)
+    base = rng.normal(size=(48, 32, 32, 1))
+    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
+    clip = np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+    clip[12:24] = clip[0:12]  # the first 12 frames twice: a stretch that loops back cheaply
+    settings = dict(patch=16, overlap=6, hold=0, handover=0)
+    share, most = {}, {}
+    for w in (0.0, 5.0):
+        new, stats = synthesize_coherent(clip, 192, params=CoherentParams(w_cover=w, **settings))
+        d = ((new[:, None, ::2, ::2].astype(float) - clip[None, :, ::2, ::2]) ** 2).mean(axis=(2, 3, 4))
+        share[w], most[w] = float(np.mean(d.argmin(axis=1) < 24)), stats["most_shown"]
+    assert abs(share[5.0] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
+    assert share[0.0] < share[5.0]
+    assert most[5.0] < most[0.0]
+
+
+def test_slivers_at_the_frame_edge_join_their_inner_neighbour():
+    # a 2 x 3 grid of a 20 x 23 frame: the right column is 3 px wide, the bottom row 2 px high
+    boxes = [(0, 18, 0, 10), (0, 18, 8, 20), (0, 18, 20, 23), (18, 20, 0, 10), (18, 20, 8, 20), (18, 20, 20, 23)]
+    left, right = np.array([-1, 0, 1, -1, 3, 4]), np.array([1, 2, -1, 4, 5, -1])
+    top, bottom = np.array([-1, -1, -1, 0, 1, 2]), np.array([3, 4, 5, -1, -1, -1])
+    out, joined = merge_slivers(boxes, 20, 23, 5, (left, right, top, bottom))
+    assert joined == {2: 1, 5: 1, 3: 0, 4: 1}  # the corner sliver joined 4, which joined 1
+    assert out[1] == (0, 20, 8, 23)  # stretched right over the column sliver, then down over the row sliver
+    assert out[0] == (0, 20, 0, 10)
+    assert all(b[1] <= b[0] or b[3] <= b[2] for b in (out[2], out[3], out[4], out[5]))  # the slivers are empty
+    # every pixel is still covered
+    cover = np.zeros((20, 23), bool)
+    for y0, y1, x0, x1 in out:
+        cover[y0:y1, x0:x1] = True
+    assert cover.all()
+    assert merge_slivers(boxes, 20, 23, 2, (left, right, top, bottom)) == (boxes, {})  # nothing thinner than 2 px
