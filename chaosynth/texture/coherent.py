@@ -66,7 +66,7 @@ from chaosynth.texture.moments import (
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights
 
-__all__ = ["CoherentParams", "merge_slivers", "synthesize_coherent"]
+__all__ = ["CoherentParams", "synthesize_coherent"]
 
 
 def _bounce(n: int, period: int) -> int:
@@ -181,12 +181,6 @@ class CoherentParams:
         moments happen to have an edge stands out in the average (seam
         score: flag crop 1.39 -> 1.11, tree 1.33 -> 1.15, goldenlines 1.39 ->
         1.20; BENCHMARKS.md).  0 = off.
-    merge_slivers : bool
-        A patch the drifting grid leaves thinner than half a patch at the
-        frame's edge is not placed on its own: its inner neighbour's moment
-        runs on to the edge (HD flame crop: strips a few pixels wide at the
-        right and bottom edges, in another moment than the frame beside
-        them).
     """
 
     patch: int | None = None
@@ -220,7 +214,6 @@ class CoherentParams:
     w_cover: float = 5.0
     cover_radius: int = 5
     cover_track: bool = True
-    merge_slivers: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -257,7 +250,7 @@ class CoherentParams:
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        for name in ("fade_needed", "cover_track", "merge_slivers"):
+        for name in ("fade_needed", "cover_track"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
         if not 0 <= self.share_cap < 1:
@@ -286,63 +279,6 @@ def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> 
         if a > 0:
             top[i] = by_pos[(ys[a - 1], x0)]
     return left, top
-
-
-def merge_slivers(
-    boxes: list[tuple[int, int, int, int]],
-    height: int,
-    width: int,
-    thin: int,
-    neighbours: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
-) -> tuple[list[tuple[int, int, int, int]], dict[int, int]]:
-    """Boxes with every sliver at the frame's edge joined to its inner neighbour.
-
-    A box thinner than ``thin`` (and not empty) that touches the frame's left
-    or right edge is emptied, and the box beside it in its grid row is
-    stretched to that edge; then the same along columns for the top and
-    bottom edges.  A sliver whose inner neighbour is empty stays.
-
-    Parameters
-    ----------
-    boxes : list of (y0, y1, x0, x1)
-        Clipped to the frame; an empty box has ``y1 <= y0`` or ``x1 <= x0``.
-    height, width : int
-        The frame's size.
-    thin : int
-        Boxes thinner than this (pixels) are slivers.
-    neighbours : (left, right, top, bottom) arrays of box indices, -1 for none
-
-    Returns
-    -------
-    boxes : list of (y0, y1, x0, x1)
-    joined : dict
-        ``{sliver: box it joined}``, followed to the box that shows it.
-
-    Examples
-    --------
-    >>> import numpy as np
-    >>> no = np.array([-1, -1])
-    >>> merge_slivers([(0, 8, 0, 10), (0, 8, 10, 13)], 8, 13, 5, (np.array([-1, 0]), np.array([1, -1]), no, no))
-    ([(0, 8, 0, 13), (0, 8, 10, 10)], {1: 0})
-    """
-    left, right, top, bottom = neighbours
-    bx = [list(b) for b in boxes]
-    joined: dict[int, int] = {}
-    for a, b, before, after, size in ((2, 3, right, left, width), (0, 1, bottom, top, height)):
-        for i, box in enumerate(bx):
-            if not 0 < box[b] - box[a] < thin or box[1] <= box[0] or box[3] <= box[2]:
-                continue
-            if box[a] == 0 and before[i] >= 0 and bx[before[i]][b] > bx[before[i]][a]:
-                bx[before[i]][a], joined[i] = 0, int(before[i])
-            elif box[b] == size and after[i] >= 0 and bx[after[i]][b] > bx[after[i]][a]:
-                bx[after[i]][b], joined[i] = size, int(after[i])
-            else:
-                continue
-            box[b] = box[a]  # empty: it shows the moment of the box it joined
-    for i in joined:
-        while joined[i] in joined:
-            joined[i] = joined[joined[i]]
-    return [(y0, y1, x0, x1) for (y0, y1, x0, x1) in bx], joined
 
 
 def synthesize_coherent(
@@ -423,17 +359,10 @@ def synthesize_coherent(
     grid = PatchGrid(H + pad, W + pad, patch=patch, overlap=overlap)
     base = grid.boxes()
 
-    left_of, top_of = _neighbour_index(base, grid)
-    right_of, below_of = np.full(len(base), -1), np.full(len(base), -1)
-    right_of[left_of[left_of >= 0]] = np.flatnonzero(left_of >= 0)
-    below_of[top_of[top_of >= 0]] = np.flatnonzero(top_of >= 0)
-    thin = max(1, patch // 2) if p.merge_slivers else 0
+    def boxes_at(oy: int, ox: int) -> list[tuple[int, int, int, int]]:
+        return [(max(0, y0 - oy), min(H, y1 - oy), max(0, x0 - ox), min(W, x1 - ox)) for (y0, y1, x0, x1) in base]
 
-    def boxes_at(oy: int, ox: int, merge: bool = True) -> tuple[list[tuple[int, int, int, int]], dict[int, int]]:
-        bx = [(max(0, y0 - oy), min(H, y1 - oy), max(0, x0 - ox), min(W, x1 - ox)) for (y0, y1, x0, x1) in base]
-        return merge_slivers(bx, H, W, thin, (left_of, right_of, top_of, below_of)) if merge and thin else (bx, {})
-
-    home = boxes_at(pad // 2, pad // 2, merge=False)[0]  # where each patch's states are measured
+    home = boxes_at(pad // 2, pad // 2)
     n_p = len(base)
     D = patch_distance_tables(frames, [b if b[1] > b[0] and b[3] > b[2] else (0, 1, 0, 1) for b in home], factor)
     lag, dim = clip_lag_dim(frames) if (p.lag is None or p.dim is None) else (p.lag, p.dim)
@@ -463,6 +392,7 @@ def synthesize_coherent(
         ),
         1e-6,
     )
+    left_of, top_of = _neighbour_index(base, grid)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
     out = np.empty((n_new, H, W, C), np.uint8)
@@ -505,9 +435,9 @@ def synthesize_coherent(
     for k in range(n_new):
         now = start + k  # the last placed frame in the label history
         if pad:  # the grid drifts one pixel a frame, back and forth over a stride
-            boxes, joined = boxes_at(_bounce(k + pad // 2, pad), _bounce(k, pad))
+            boxes = boxes_at(_bounce(k + pad // 2, pad), _bounce(k, pad))
         else:
-            boxes, joined = boxes_at(0, 0)
+            boxes = home
         rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
         canvas = np.zeros((H, W, C), np.float32)
         soft = np.zeros((H, W, C), np.float32)
@@ -651,8 +581,6 @@ def synthesize_coherent(
                 ramps[key] = feather_weights(key[0], key[1], overlap)
             soft[y0:y1, x0:x1] += ramps[key] * piece
             soft_w[y0:y1, x0:x1] += ramps[key]
-        for i, j in joined.items():  # a joined sliver's track is the moment shown where it is
-            labels[i, now + 1], fade_left[i] = labels[j, now + 1], 0
         if p.lowpass > 0 and overlap > 0:
             diff = soft / np.maximum(soft_w, 1e-6) - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)

@@ -7,7 +7,7 @@ import pytest
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
-from chaosynth.texture.coherent import CoherentParams, merge_slivers, synthesize_coherent
+from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
 from chaosynth.texture.seams import cut_mask, feather_weights, min_cut, smooth_cut
 
@@ -79,7 +79,6 @@ def test_random_noise_video_is_not_replayed():
         dict(w_cover=-0.5),
         dict(cover_radius=-1),
         dict(cover_track=1),
-        dict(merge_slivers="no"),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -250,21 +249,3 @@ def test_each_patch_uses_the_clip_evenly():
     assert abs(share[5.0] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
     assert share[0.0] < share[5.0]
     assert most[5.0] < most[0.0]
-
-
-def test_slivers_at_the_frame_edge_join_their_inner_neighbour():
-    # a 2 x 3 grid of a 20 x 23 frame: the right column is 3 px wide, the bottom row 2 px high
-    boxes = [(0, 18, 0, 10), (0, 18, 8, 20), (0, 18, 20, 23), (18, 20, 0, 10), (18, 20, 8, 20), (18, 20, 20, 23)]
-    left, right = np.array([-1, 0, 1, -1, 3, 4]), np.array([1, 2, -1, 4, 5, -1])
-    top, bottom = np.array([-1, -1, -1, 0, 1, 2]), np.array([3, 4, 5, -1, -1, -1])
-    out, joined = merge_slivers(boxes, 20, 23, 5, (left, right, top, bottom))
-    assert joined == {2: 1, 5: 1, 3: 0, 4: 1}  # the corner sliver joined 4, which joined 1
-    assert out[1] == (0, 20, 8, 23)  # stretched right over the column sliver, then down over the row sliver
-    assert out[0] == (0, 20, 0, 10)
-    assert all(b[1] <= b[0] or b[3] <= b[2] for b in (out[2], out[3], out[4], out[5]))  # the slivers are empty
-    # every pixel is still covered
-    cover = np.zeros((20, 23), bool)
-    for y0, y1, x0, x1 in out:
-        cover[y0:y1, x0:x1] = True
-    assert cover.all()
-    assert merge_slivers(boxes, 20, 23, 2, (left, right, top, bottom)) == (boxes, {})  # nothing thinner than 2 px
