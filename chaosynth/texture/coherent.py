@@ -64,7 +64,7 @@ from chaosynth.texture.moments import (
     patch_distance_tables,
 )
 from chaosynth.texture.patches import PatchGrid
-from chaosynth.texture.seams import cut_mask, feather_weights
+from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines
 
 __all__ = ["CoherentParams", "synthesize_coherent"]
 
@@ -156,12 +156,15 @@ class CoherentParams:
         group of patches on one track does not all change moment in one
         frame (goldenlines: 12 frames above the source's 99th percentile ->
         the junction only, with the fades; BENCHMARKS.md, "How the frame
-        jumps were removed").
+        jumps were removed").  Not higher: at 100 the coverage cost's jumps
+        on goldenlines go (5 frames above the source's 99th percentile -> the
+        junction's only), but a travelling wave, whose every frame changes
+        by the cap, is pushed onto wrong phases to stay under it.
     fade_needed : bool
         Cross-fade a change of moment only where a cut would take the frame's
         predicted change above the cap (the rest are cut, keeping the
         source's grain); ``False``: fade every change.
-    feather : float
+    feather : float or None
         Where the error on a cut (per pixel and channel) stays above
         ``feather`` times the clip's typical frame step (mean squared), the cut
         goes over to a linear ramp across the whole overlap band (fully at
@@ -170,7 +173,11 @@ class CoherentParams:
         had nowhere good to go and left a straight edge between a bright and
         a dark moment (HD flame crop); a spatial blend of two flame colours
         stays on the palette (off-palette 0.007% -> 0.014%), unlike a blend
-        in time.  0 = cuts only.
+        in time.  0 = cuts only.  ``None``: 0.01 where the clip gets no
+        fade (flames), 0 elsewhere: on a structured texture the ramp is a
+        lasting double exposure of two moments (the full flag's flying end
+        ghosted in every late frame; sharp without it), where the fade of a
+        changing patch lasts two frames.
     w_cover, cover_radius, cover_track : float, int, bool
         Even use of the clip: each patch counts the moments it has shown; a
         candidate whose moments (within ``cover_radius`` frames, for a
@@ -181,6 +188,12 @@ class CoherentParams:
         moments happen to have an edge stands out in the average (seam
         score: flag crop 1.39 -> 1.11, tree 1.33 -> 1.15, goldenlines 1.39 ->
         1.20; BENCHMARKS.md).  0 = off.
+    mend : bool
+        Blend straight steps left along the patches' edges into the
+        feathered composite (:func:`chaosynth.texture.seams.mend_lines`):
+        where a later patch keeps what was placed beside an earlier patch's
+        end, in the corner of two overlaps, a short straight edge between
+        two moments stayed (HD flame crop).
     """
 
     patch: int | None = None
@@ -210,10 +223,11 @@ class CoherentParams:
     w_jump: float = 30.0
     jump_cap: float = 0.5
     fade_needed: bool = True
-    feather: float = 0.01
+    feather: float | None = None
     w_cover: float = 5.0
     cover_radius: int = 5
     cover_track: bool = True
+    mend: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -244,19 +258,25 @@ class CoherentParams:
             "w_junction",
             "w_jump",
             "jump_cap",
-            "feather",
             "w_cover",
         ):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        for name in ("fade_needed", "cover_track"):
+        for name in ("fade_needed", "cover_track", "mend"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
             raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
+        if self.feather is not None and (
+            not isinstance(self.feather, (int, float))
+            or isinstance(self.feather, bool)
+            or not np.isfinite(self.feather)
+            or self.feather < 0
+        ):
+            raise ParameterError(f"feather: expected a finite number >= 0 or None, got {self.feather!r}")
         if self.fade is not None and (
             not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool) or self.fade < 0
         ):
@@ -352,7 +372,8 @@ def synthesize_coherent(
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
     fade = (2 if blend_off_palette(frames) <= 0.001 else 0) if p.fade is None else p.fade
-    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade)
+    feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
+    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
@@ -572,7 +593,7 @@ def synthesize_coherent(
                 region,
                 soften=soft_sigma,
                 exact=p.exact_cuts,
-                feather_err=p.feather * pix_step,
+                feather_err=feather * pix_step,
             )[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
@@ -581,6 +602,13 @@ def synthesize_coherent(
                 ramps[key] = feather_weights(key[0], key[1], overlap)
             soft[y0:y1, x0:x1] += ramps[key] * piece
             soft_w[y0:y1, x0:x1] += ramps[key]
+        if p.mend and overlap > 0:  # straight steps left at the patches' far ends
+            mend_lines(
+                canvas,
+                soft / np.maximum(soft_w, 1e-6),
+                [x for b in boxes if b[3] > b[2] and b[1] > b[0] for x in (b[2], b[3])],
+                [y for b in boxes if b[3] > b[2] and b[1] > b[0] for y in (b[0], b[1])],
+            )
         if p.lowpass > 0 and overlap > 0:
             diff = soft / np.maximum(soft_w, 1e-6) - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)

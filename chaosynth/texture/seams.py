@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["cut_mask", "feather_weights", "min_cut", "smooth_cut"]
+__all__ = ["cut_mask", "feather_weights", "mend_lines", "min_cut", "smooth_cut"]
 
 
 def min_cut(err: np.ndarray) -> np.ndarray:
@@ -164,3 +164,65 @@ def feather_weights(h: int, w: int, overlap: int) -> np.ndarray:
         return np.minimum(r / max(1, overlap), 1.0)
 
     return (ramp(h)[:, None] * ramp(w)[None, :])[..., None]
+
+
+def mend_lines(
+    canvas: np.ndarray,
+    smooth: np.ndarray,
+    columns: list[int],
+    rows: list[int],
+    *,
+    half: int = 3,
+    ratio: float = 3.0,
+    floor: float = 6.0,
+) -> np.ndarray:
+    """``canvas`` with straight steps along the given lines blended into ``smooth``.
+
+    A patch ends in a straight line; where a later patch keeps what was placed
+    beside that line (above its own cut, in the corner of two overlaps), the
+    step between two moments stays as a short straight edge (HD flame crop:
+    a step of 77 grey levels over 20 rows at a patch's right end).  Along
+    each line x (between columns x - 1 and x), a row whose step across it is
+    above ``ratio`` times the steps beside it (plus ``floor``) is blended
+    into ``smooth`` (the feathered composite, which has no such step) over
+    ``half`` pixels either side, fully at the line; the same for rows.
+
+    Parameters
+    ----------
+    canvas, smooth : np.ndarray [shape=(H, W, C)] float32
+    columns, rows : list of int
+        Lines: x between columns x - 1 and x; y between rows y - 1 and y.
+    half : int
+    ratio, floor : float
+
+    Returns
+    -------
+    np.ndarray [shape=(H, W, C)] float32
+        ``canvas``, changed in place.
+    """
+    import cv2
+
+    def mend(c: np.ndarray, s: np.ndarray, lines: list[int]) -> None:
+        n = c.shape[1]
+        xs = np.array([x for x in lines if 2 <= x <= n - 2], np.int64)
+        if xs.size == 0:
+            return
+        d = np.abs(c[:, 1:] - c[:, :-1]).mean(axis=-1)  # d[:, x - 1]: the step between columns x - 1 and x
+        step, beside = d[:, xs - 1], 0.5 * (d[:, xs - 2] + d[:, xs])
+        bad = (step > ratio * beside + floor).astype(np.float32)
+        if not bad.any():
+            return
+        spread = cv2.GaussianBlur(bad, (1, 0), sigmaX=0.5, sigmaY=2.0, borderType=cv2.BORDER_REPLICATE)
+        m = np.minimum(np.maximum(bad, spread.reshape(bad.shape) * 2.0), 1.0)
+        for j in np.flatnonzero(m.any(axis=0)):
+            x, rows = int(xs[j]), np.flatnonzero(m[:, j] > 0)
+            mj = m[rows, j][:, None]
+            for off in range(-half, half):
+                col = x + off
+                if 0 <= col < n:
+                    w = mj * (1.0 - abs(off + 0.5) / half)
+                    c[rows, col] = (1.0 - w) * c[rows, col] + w * s[rows, col]
+
+    mend(canvas, smooth, sorted(set(columns)))
+    mend(canvas.transpose(1, 0, 2), smooth.transpose(1, 0, 2), sorted(set(rows)))
+    return canvas

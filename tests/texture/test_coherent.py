@@ -9,7 +9,7 @@ from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
 from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
-from chaosynth.texture.seams import cut_mask, feather_weights, min_cut, smooth_cut
+from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines, min_cut, smooth_cut
 
 
 def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
@@ -249,3 +249,23 @@ def test_each_patch_uses_the_clip_evenly():
     assert abs(share[5.0] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
     assert share[0.0] < share[5.0]
     assert most[5.0] < most[0.0]
+
+
+def test_mend_lines_blends_a_straight_step_into_the_smooth_composite():
+    yy, xx = np.mgrid[0:40, 0:40].astype(np.float32)
+    smooth = (100 + 2 * xx + yy)[..., None]  # a ramp: steps of 2 across columns
+    canvas = smooth.copy()
+    canvas[5:16, 20:] += 60  # a moment placed beside a patch's end: a straight step along x = 20, rows 5..15
+    out = mend_lines(canvas.copy(), smooth, [20, 30], [])
+    step = np.abs(np.diff(out[..., 0], axis=1))
+    assert step[5:16, 19].max() < 15  # was 62
+    # beside the step (rows, and columns beyond +-3 pixels of the line) the canvas is kept
+    assert np.allclose(out[:, :16], canvas[:, :16], atol=1e-3) and np.allclose(out[:, 24:], canvas[:, 24:], atol=1e-3)
+    assert np.allclose(out[18:], canvas[18:], atol=1e-3)
+    # no listed line, or a line with no step: nothing changes
+    assert np.array_equal(mend_lines(canvas.copy(), smooth, [30], [10]), canvas)
+    # rows likewise
+    rows = smooth.copy()
+    rows[25:, 8:30] -= 50
+    out = mend_lines(rows.copy(), smooth, [], [25])
+    assert np.abs(np.diff(out[..., 0], axis=0))[24, 8:30].max() < 15
