@@ -124,7 +124,7 @@ class CoherentParams:
         0 = always the cheapest.
     seed : int
         Seed of those draws: the same seed gives the same bytes.
-    hold, handover, w_junction : int or None, int or None, float
+    hold, handover, w_junction : int, int, float
         The junction (:mod:`chaosynth.texture.junction`): when no track can
         continue past ``start`` (the clip's end), the first ``hold`` frames are
         the local increment forecast of the last frames (its low frequencies,
@@ -134,13 +134,7 @@ class CoherentParams:
         frame's gradient brought from the last frame's to the clip's.
         Measured: held-out MSE at 1 and 5 frames below persistence on 4 of
         the 5 64x64 clips (none before).  ``hold=0, handover=0``: the
-        renderer's moments from the first frame.  ``None``: 3 and 3, but 0
-        and 0 where blending two of the clip's moments leaves its palette
-        (flames, as for ``fade``): there the forecast's haze and the
-        hand-over's double exposure showed (flame 320x180: pale halos and a
-        ghost flame over the first 5 frames), while without them every
-        frame is a sharp flame and the first changes from the last by 1.04x
-        the clip's own 99th-percentile frame step.
+        renderer's moments from the first frame.
     fade : int
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
@@ -223,8 +217,8 @@ class CoherentParams:
     fade: int | None = None
     temperature: float = 0.1
     seed: int = 0
-    hold: int | None = None
-    handover: int | None = None
+    hold: int = 3
+    handover: int = 3
     w_junction: float = 6.0
     w_jump: float = 30.0
     jump_cap: float = 0.5
@@ -289,8 +283,6 @@ class CoherentParams:
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
         for name in ("margin", "hold", "handover", "cover_radius"):
             v = getattr(self, name)
-            if v is None and name in ("hold", "handover"):
-                continue
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
 
@@ -379,14 +371,9 @@ def synthesize_coherent(
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
-    on_palette = blend_off_palette(frames) <= 0.001 if None in (p.fade, p.hold, p.handover) else True
-    fade = (2 if on_palette else 0) if p.fade is None else p.fade
+    fade = (2 if blend_off_palette(frames) <= 0.001 else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
-    hold = (3 if on_palette else 0) if p.hold is None else p.hold
-    handover = (3 if on_palette else 0) if p.handover is None else p.handover
-    p = replace(
-        p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, hold=hold, handover=handover
-    )
+    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
@@ -463,7 +450,7 @@ def synthesize_coherent(
     import cv2
 
     # the junction: no track continues past the clip's end, so the first frames are forecast
-    jn = junction(frames, start, hold, handover) if (start + 1 > last_run and hold + handover) else None
+    jn = junction(frames, start, p.hold, p.handover) if (start + 1 > last_run and p.hold + p.handover) else None
     n_fc = min(n_new, len(jn)) if jn is not None else 0
 
     for k in range(n_new):

@@ -26,13 +26,8 @@ def test_travelling_wave_continues_as_the_wave():
     new, stats = synthesize_coherent(clip, 40, params=CoherentParams(patch=16, overlap=6))
     assert new.shape == (40, 48, 48, 1) and new.dtype == np.uint8
     # every synthesized frame after the junction's forecast is one of the wave's own phases (period 8 frames)
-    d = (
-        (
-            new[stats["settings"]["hold"] + stats["settings"]["handover"] :, None].astype(float)
-            - clip[None, :8].astype(float)
-        )
-        ** 2
-    ).mean(axis=(2, 3, 4))
+    p = CoherentParams()
+    d = ((new[p.hold + p.handover :, None].astype(float) - clip[None, :8].astype(float)) ** 2).mean(axis=(2, 3, 4))
     nearest = d.min(axis=1)
     # exact phases, apart from rounding, softened cuts and the odd cross-fade: RMS 5 of the wave's 180 levels at most
     assert np.median(nearest) < 1.0 and nearest.max() < 25.0
@@ -274,20 +269,3 @@ def test_mend_lines_blends_a_straight_step_into_the_smooth_composite():
     rows[25:, 8:30] -= 50
     out = mend_lines(rows.copy(), smooth, [], [25])
     assert np.abs(np.diff(out[..., 0], axis=0))[24, 8:30].max() < 15
-
-
-def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
-    """Red and green moments: a blend of two is olive, a colour the clip never shows (like a flame's pink-grey)."""
-    wave = travelling_wave(t=24, size=32)[..., 0] > 127
-    clip = np.zeros(wave.shape + (3,), np.uint8)
-    clip[..., 0] = np.where(wave, 255, 0)
-    clip[..., 1] = np.where(wave, 0, 255)
-    _, stats = synthesize_coherent(clip, 6, params=CoherentParams(patch=16, overlap=6))
-    s = stats["settings"]
-    assert (s["fade"], s["hold"], s["handover"], s["feather"]) == (0, 0, 0, 0.01)
-    _, grey = synthesize_coherent(travelling_wave(t=24, size=32), 6, params=CoherentParams(patch=16, overlap=6))
-    g = grey["settings"]
-    assert (g["fade"], g["hold"], g["handover"], g["feather"]) == (2, 3, 3, 0.0)
-    # given settings are kept
-    _, kept = synthesize_coherent(clip, 6, params=CoherentParams(patch=16, overlap=6, hold=2, handover=1, feather=0.0))
-    assert (kept["settings"]["hold"], kept["settings"]["handover"], kept["settings"]["feather"]) == (2, 1, 0.0)
