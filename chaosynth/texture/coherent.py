@@ -55,7 +55,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.pixels import to_uint8
-from chaosynth.texture.junction import forecast_mismatch, junction
+from chaosynth.texture.junction import MIN_KEEP, forecast_mismatch, junction
 from chaosynth.texture.moments import (
     auto_patch,
     blend_off_palette,
@@ -134,7 +134,12 @@ class CoherentParams:
         frame's gradient brought from the last frame's to the clip's.
         Measured: held-out MSE at 1 and 5 frames below persistence on 4 of
         the 5 64x64 clips (none before).  ``hold=0, handover=0``: the
-        renderer's moments from the first frame.
+        renderer's moments from the first frame.  Where blending two of the
+        clip's moments leaves its palette (flames, as for ``fade``) the
+        forecast is not shown, only the gradient is brought to the clip's:
+        the forecast's haze and the hand-over's double exposure showed
+        (flame 320x180: pale halos and a ghost flame over the first 5
+        frames).
     fade : int
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
@@ -371,7 +376,8 @@ def synthesize_coherent(
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
-    fade = (2 if blend_off_palette(frames) <= 0.001 else 0) if p.fade is None else p.fade
+    on_palette = blend_off_palette(frames) <= 0.001
+    fade = (2 if on_palette else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
@@ -450,7 +456,11 @@ def synthesize_coherent(
     import cv2
 
     # the junction: no track continues past the clip's end, so the first frames are forecast
-    jn = junction(frames, start, p.hold, p.handover) if (start + 1 > last_run and p.hold + p.handover) else None
+    jn = (
+        junction(frames, start, p.hold, p.handover, min_keep=MIN_KEEP if on_palette else np.inf)
+        if (start + 1 > last_run and p.hold + p.handover)
+        else None
+    )
     n_fc = min(n_new, len(jn)) if jn is not None else 0
 
     for k in range(n_new):

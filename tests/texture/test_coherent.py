@@ -269,3 +269,21 @@ def test_mend_lines_blends_a_straight_step_into_the_smooth_composite():
     rows[25:, 8:30] -= 50
     out = mend_lines(rows.copy(), smooth, [], [25])
     assert np.abs(np.diff(out[..., 0], axis=0))[24, 8:30].max() < 15
+
+
+def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
+    """Red and green moments: a blend of two is olive, a colour the clip never shows (like a flame's pink-grey)."""
+    from chaosynth.texture.junction import junction
+
+    wave = travelling_wave(t=24, size=32)[..., 0] > 127
+    clip = np.zeros(wave.shape + (3,), np.uint8)
+    clip[..., 0] = np.where(wave, 255, 0)
+    clip[..., 1] = np.where(wave, 0, 255)
+    _, stats = synthesize_coherent(clip, 6, params=CoherentParams(patch=16, overlap=6))
+    assert (stats["settings"]["fade"], stats["settings"]["feather"]) == (0, 0.01)
+    _, grey = synthesize_coherent(travelling_wave(t=24, size=32), 6, params=CoherentParams(patch=16, overlap=6))
+    assert (grey["settings"]["fade"], grey["settings"]["feather"]) == (2, 0.0)
+    # the junction's forecast is not shown there (weights 0), its gradient targets still apply
+    jn = junction(clip, 23, 3, 3, min_keep=np.inf)
+    assert np.all(jn.weights == 0) and len(jn.targets) == 6
+    assert np.any(junction(clip, 23, 3, 3).weights > 0)
