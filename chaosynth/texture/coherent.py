@@ -55,7 +55,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.pixels import to_uint8
-from chaosynth.texture.junction import forecast_mismatch, junction
+from chaosynth.texture.junction import MIN_KEEP, forecast_mismatch, junction
 from chaosynth.texture.moments import (
     auto_patch,
     blend_off_palette,
@@ -64,7 +64,7 @@ from chaosynth.texture.moments import (
     patch_distance_tables,
 )
 from chaosynth.texture.patches import PatchGrid
-from chaosynth.texture.seams import cut_mask, feather_weights
+from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines
 
 __all__ = ["CoherentParams", "synthesize_coherent"]
 
@@ -134,7 +134,12 @@ class CoherentParams:
         frame's gradient brought from the last frame's to the clip's.
         Measured: held-out MSE at 1 and 5 frames below persistence on 4 of
         the 5 64x64 clips (none before).  ``hold=0, handover=0``: the
-        renderer's moments from the first frame.
+        renderer's moments from the first frame.  Where blending two of the
+        clip's moments leaves its palette (flames, as for ``fade``) the
+        forecast is not shown, only the gradient is brought to the clip's:
+        the forecast's haze and the hand-over's double exposure showed
+        (flame 320x180: pale halos and a ghost flame over the first 5
+        frames).
     fade : int
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
@@ -156,12 +161,15 @@ class CoherentParams:
         group of patches on one track does not all change moment in one
         frame (goldenlines: 12 frames above the source's 99th percentile ->
         the junction only, with the fades; BENCHMARKS.md, "How the frame
-        jumps were removed").
+        jumps were removed").  Not higher: at 100 the coverage cost's jumps
+        on goldenlines go (5 frames above the source's 99th percentile -> the
+        junction's only), but a travelling wave, whose every frame changes
+        by the cap, is pushed onto wrong phases to stay under it.
     fade_needed : bool
         Cross-fade a change of moment only where a cut would take the frame's
         predicted change above the cap (the rest are cut, keeping the
         source's grain); ``False``: fade every change.
-    feather : float
+    feather : float or None
         Where the error on a cut (per pixel and channel) stays above
         ``feather`` times the clip's typical frame step (mean squared), the cut
         goes over to a linear ramp across the whole overlap band (fully at
@@ -170,7 +178,27 @@ class CoherentParams:
         had nowhere good to go and left a straight edge between a bright and
         a dark moment (HD flame crop); a spatial blend of two flame colours
         stays on the palette (off-palette 0.007% -> 0.014%), unlike a blend
-        in time.  0 = cuts only.
+        in time.  0 = cuts only.  ``None``: 0.01 where the clip gets no
+        fade (flames), 0 elsewhere: on a structured texture the ramp is a
+        lasting double exposure of two moments (the full flag's flying end
+        ghosted in every late frame; sharp without it), where the fade of a
+        changing patch lasts two frames.
+    w_cover, cover_radius, cover_track : float, int, bool
+        Even use of the clip: each patch counts the moments it has shown; a
+        candidate whose moments (within ``cover_radius`` frames, for a
+        switch; that moment itself, for the track going on, with
+        ``cover_track``) it has shown more often than their share so far
+        costs ``w_cover`` per extra showing.  Without it a patch keeps
+        coming back to the same stretch of the clip, and a line where those
+        moments happen to have an edge stands out in the average (seam
+        score: flag crop 1.39 -> 1.11, tree 1.33 -> 1.15, goldenlines 1.39 ->
+        1.20; BENCHMARKS.md).  0 = off.
+    mend : bool
+        Blend straight steps left along the patches' edges into the
+        feathered composite (:func:`chaosynth.texture.seams.mend_lines`):
+        where a later patch keeps what was placed beside an earlier patch's
+        end, in the corner of two overlaps, a short straight edge between
+        two moments stayed (HD flame crop).
     """
 
     patch: int | None = None
@@ -200,7 +228,11 @@ class CoherentParams:
     w_jump: float = 30.0
     jump_cap: float = 0.5
     fade_needed: bool = True
-    feather: float = 0.01
+    feather: float | None = None
+    w_cover: float = 5.0
+    cover_radius: int = 5
+    cover_track: bool = True
+    mend: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -231,22 +263,30 @@ class CoherentParams:
             "w_junction",
             "w_jump",
             "jump_cap",
-            "feather",
+            "w_cover",
         ):
             v = getattr(self, name)
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        if not isinstance(self.fade_needed, (bool, np.bool_)):
-            raise ParameterError(f"fade_needed: expected a boolean, got {self.fade_needed!r}")
+        for name in ("fade_needed", "cover_track", "mend"):
+            if not isinstance(getattr(self, name), (bool, np.bool_)):
+                raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
             raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
+        if self.feather is not None and (
+            not isinstance(self.feather, (int, float))
+            or isinstance(self.feather, bool)
+            or not np.isfinite(self.feather)
+            or self.feather < 0
+        ):
+            raise ParameterError(f"feather: expected a finite number >= 0 or None, got {self.feather!r}")
         if self.fade is not None and (
             not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool) or self.fade < 0
         ):
             raise ParameterError(f"fade: expected an integer >= 0, got {self.fade!r}")
-        for name in ("margin", "hold", "handover"):
+        for name in ("margin", "hold", "handover", "cover_radius"):
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
@@ -297,7 +337,8 @@ def synthesize_coherent(
     new : np.ndarray [shape=(n_new, H, W, C)] uint8
     stats : dict
         Patch size, lag and dimension used, how often patches left their
-        track, the median number of source moments per frame, timings.
+        track, the median number of source moments per frame, how unevenly
+        a patch used the clip (``most_shown``), timings.
 
     Examples
     --------
@@ -335,8 +376,10 @@ def synthesize_coherent(
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
-    fade = (2 if blend_off_palette(frames) <= 0.001 else 0) if p.fade is None else p.fade
-    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade)
+    on_palette = blend_off_palette(frames) <= 0.001
+    fade = (2 if on_palette else 0) if p.fade is None else p.fade
+    feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
+    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
@@ -405,13 +448,19 @@ def synthesize_coherent(
                 r = src[:, y0:y1:sub_step, x0:x1:sub_step].astype(np.float32)
                 typ_step[i] = float(np.median(np.abs(np.diff(r, axis=0)).mean(axis=(1, 2, 3))))
     switches = 0
+    cover = np.zeros((n_p, T + 1), np.float64)  # how often each patch has shown each moment
+    n_valid = max(1, last_run - lo)
     moments = np.zeros(n_new, np.int64)
     sigma = max(1.0, p.lowpass * overlap)
     soft_sigma = max(1.0, p.soften * overlap) if p.soften > 0 else 0.0
     import cv2
 
     # the junction: no track continues past the clip's end, so the first frames are forecast
-    jn = junction(frames, start, p.hold, p.handover) if (start + 1 > last_run and p.hold + p.handover) else None
+    jn = (
+        junction(frames, start, p.hold, p.handover, min_keep=MIN_KEEP if on_palette else np.inf)
+        if (start + 1 > last_run and p.hold + p.handover)
+        else None
+    )
     n_fc = min(n_new, len(jn)) if jn is not None else 0
 
     for k in range(n_new):
@@ -514,6 +563,14 @@ def synthesize_coherent(
                     d_c[sw_c] = np.where(need, d_f, d_c[sw_c])
                     est[sw_c] = np.where(need, est_f, est[sw_c])
                 cost += p.w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
+            if p.w_cover > 0:
+                # how much more often than its share this patch has shown the candidate's moments
+                r_ = p.cover_radius
+                csum = np.concatenate([[0.0], np.cumsum(cover[i])])
+                win = (csum[np.minimum(cand + r_ + 1, T + 1)] - csum[np.maximum(cand - r_, 0)]) / (2 * r_ + 1)
+                own = cover[i, np.minimum(cand, T)] if p.cover_track else 0.0
+                win = np.where(cand == prev + 1, own, win)  # its own track: that moment
+                cost += p.w_cover * np.maximum(0.0, win - (k + 1) / n_valid)
             if p.temperature > 0:
                 cost -= p.temperature * rng.gumbel(size=cost.size)
             ci = int(np.argmin(cost))
@@ -524,6 +581,7 @@ def synthesize_coherent(
             else:
                 do_fade = True
             labels[i, now + 1] = c
+            cover[i, c] += 1
             if c != prev + 1:
                 switches += 1
                 # cross-fade from the old track while it still runs; an old track at the
@@ -545,7 +603,7 @@ def synthesize_coherent(
                 region,
                 soften=soft_sigma,
                 exact=p.exact_cuts,
-                feather_err=p.feather * pix_step,
+                feather_err=feather * pix_step,
             )[..., None]
             canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
             placed[y0:y1, x0:x1] = True
@@ -554,6 +612,13 @@ def synthesize_coherent(
                 ramps[key] = feather_weights(key[0], key[1], overlap)
             soft[y0:y1, x0:x1] += ramps[key] * piece
             soft_w[y0:y1, x0:x1] += ramps[key]
+        if p.mend and overlap > 0:  # straight steps left at the patches' far ends
+            mend_lines(
+                canvas,
+                soft / np.maximum(soft_w, 1e-6),
+                [x for b in boxes if b[3] > b[2] and b[1] > b[0] for x in (b[2], b[3])],
+                [y for b in boxes if b[3] > b[2] and b[1] > b[0] for y in (b[0], b[1])],
+            )
         if p.lowpass > 0 and overlap > 0:
             diff = soft / np.maximum(soft_w, 1e-6) - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
@@ -576,6 +641,8 @@ def synthesize_coherent(
         "dim": dim,
         "switch_rate": round(switches / max(1, n_p * n_new), 4),
         "moments_per_frame": float(np.median(moments)) if n_new else 0.0,
+        # the most often a patch showed one moment, over the even share n_new / (moments it could show)
+        "most_shown": round(float(cover.max()) * n_valid / n_new, 3) if n_new else 0.0,
         "settings": settings,
         "prepare_seconds": round(t_prep, 3),
         "seconds": round(time.perf_counter() - t0, 3),

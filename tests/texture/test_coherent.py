@@ -9,7 +9,7 @@ from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
 from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
-from chaosynth.texture.seams import cut_mask, feather_weights, min_cut, smooth_cut
+from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines, min_cut, smooth_cut
 
 
 def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
@@ -76,6 +76,9 @@ def test_random_noise_video_is_not_replayed():
         dict(w_jump=-1),
         dict(jump_cap=float("inf")),
         dict(fade_needed="yes"),
+        dict(w_cover=-0.5),
+        dict(cover_radius=-1),
+        dict(cover_track=1),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -226,3 +229,61 @@ def test_a_change_that_stays_under_the_cap_is_cut():
     blends_needed = sum(not _in_source(f, clip) for f in needed)
     blends_always = sum(not _in_source(f, clip) for f in always)
     assert blends_always > 10 and blends_needed <= 0.5 * blends_always
+
+
+def test_each_patch_uses_the_clip_evenly():
+    """Even use of the clip, known by construction: half the output resembles the clip's first half."""
+    import cv2
+
+    rng = np.random.default_rng(3)
+    base = rng.normal(size=(48, 32, 32, 1))
+    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
+    clip = np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+    clip[12:24] = clip[0:12]  # the first 12 frames twice: a stretch that loops back cheaply
+    settings = dict(patch=16, overlap=6, hold=0, handover=0)
+    share, most = {}, {}
+    for w in (0.0, 5.0):
+        new, stats = synthesize_coherent(clip, 192, params=CoherentParams(w_cover=w, **settings))
+        d = ((new[:, None, ::2, ::2].astype(float) - clip[None, :, ::2, ::2]) ** 2).mean(axis=(2, 3, 4))
+        share[w], most[w] = float(np.mean(d.argmin(axis=1) < 24)), stats["most_shown"]
+    assert abs(share[5.0] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
+    assert share[0.0] < share[5.0]
+    assert most[5.0] < most[0.0]
+
+
+def test_mend_lines_blends_a_straight_step_into_the_smooth_composite():
+    yy, xx = np.mgrid[0:40, 0:40].astype(np.float32)
+    smooth = (100 + 2 * xx + yy)[..., None]  # a ramp: steps of 2 across columns
+    canvas = smooth.copy()
+    canvas[5:16, 20:] += 60  # a moment placed beside a patch's end: a straight step along x = 20, rows 5..15
+    out = mend_lines(canvas.copy(), smooth, [20, 30], [])
+    step = np.abs(np.diff(out[..., 0], axis=1))
+    assert step[5:16, 19].max() < 15  # was 62
+    # beside the step (rows, and columns beyond +-3 pixels of the line) the canvas is kept
+    assert np.allclose(out[:, :16], canvas[:, :16], atol=1e-3) and np.allclose(out[:, 24:], canvas[:, 24:], atol=1e-3)
+    assert np.allclose(out[18:], canvas[18:], atol=1e-3)
+    # no listed line, or a line with no step: nothing changes
+    assert np.array_equal(mend_lines(canvas.copy(), smooth, [30], [10]), canvas)
+    # rows likewise
+    rows = smooth.copy()
+    rows[25:, 8:30] -= 50
+    out = mend_lines(rows.copy(), smooth, [], [25])
+    assert np.abs(np.diff(out[..., 0], axis=0))[24, 8:30].max() < 15
+
+
+def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
+    """Red and green moments: a blend of two is olive, a colour the clip never shows (like a flame's pink-grey)."""
+    from chaosynth.texture.junction import junction
+
+    wave = travelling_wave(t=24, size=32)[..., 0] > 127
+    clip = np.zeros(wave.shape + (3,), np.uint8)
+    clip[..., 0] = np.where(wave, 255, 0)
+    clip[..., 1] = np.where(wave, 0, 255)
+    _, stats = synthesize_coherent(clip, 6, params=CoherentParams(patch=16, overlap=6))
+    assert (stats["settings"]["fade"], stats["settings"]["feather"]) == (0, 0.01)
+    _, grey = synthesize_coherent(travelling_wave(t=24, size=32), 6, params=CoherentParams(patch=16, overlap=6))
+    assert (grey["settings"]["fade"], grey["settings"]["feather"]) == (2, 0.0)
+    # the junction's forecast is not shown there (weights 0), its gradient targets still apply
+    jn = junction(clip, 23, 3, 3, min_keep=np.inf)
+    assert np.all(jn.weights == 0) and len(jn.targets) == 6
+    assert np.any(junction(clip, 23, 3, 3).weights > 0)
