@@ -18,7 +18,8 @@ Here the same ingredients choose *which source moment* each patch shows:
    moments its left and upper neighbours just took, the one of least
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
    + w_share * [too much of the frame already shows it] + w_jump * [the
-   frame's change above its cap]`` less a seeded Gumbel draw
+   frame's change above its cap] + w_cover * [the patch has shown it more
+   often than its share]`` less a seeded Gumbel draw
    (``temperature``): the transition term is the delay-space distance of the
    candidate's predecessor to the history (zero when the patch continues its
    track), the mismatch is the squared difference with what is already
@@ -33,9 +34,11 @@ Here the same ingredients choose *which source moment* each patch shows:
    cross-fades from its old track for a couple of frames where a cut would
    take the frame's change over the cap (the other changes are cut, which
    keeps the source's grain), unless blending moments leaves the clip's
-   palette (flames).  The grid drifts by a pixel
-   a frame, back and forth over one stride, so that no cut stays on one line;
-   pixels no source moment changes are kept exactly.
+   palette (flames: there the cuts feather where no cut fits instead);
+   straight steps left at a patch's end are blended into the feathered
+   composite (:func:`chaosynth.texture.seams.mend_lines`).  The grid drifts
+   by a pixel a frame, back and forth over one stride, so that no cut stays
+   on one line; pixels no source moment changes are kept exactly.
 
 Every output pixel is a source pixel except near cuts and during fades, so
 the grain, palette and structure are the source's; the share terms keep the
