@@ -194,8 +194,9 @@ class CoherentParams:
         costs ``w_cover`` per extra showing.  Without it a patch keeps
         coming back to the same stretch of the clip, and a line where those
         moments happen to have an edge stands out in the average (seam
-        score: flag crop 1.39 -> 1.11, tree 1.33 -> 1.15, goldenlines 1.39 ->
-        1.20; BENCHMARKS.md).  0 = off.
+        score: flag crop 1.39 -> 1.17, tree 1.33 -> 1.15, goldenlines 1.39 ->
+        1.21, at the price of goldenlines' frame jumps 1 -> 5; BENCHMARKS.md).
+        0 = off.
     mend : bool
         Blend straight steps left along the patches' edges into the
         feathered composite (:func:`chaosynth.texture.seams.mend_lines`):
@@ -266,9 +267,12 @@ class CoherentParams:
             "w_junction",
             "w_jump",
             "jump_cap",
+            "feather",
             "w_cover",
         ):
             v = getattr(self, name)
+            if v is None and name == "feather":
+                continue
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
         for name in ("fade_needed", "cover_track", "mend"):
@@ -278,13 +282,6 @@ class CoherentParams:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
             raise ParameterError(f"share_limit: must be in [share_cap, 1), got {self.share_limit!r}")
-        if self.feather is not None and (
-            not isinstance(self.feather, (int, float))
-            or isinstance(self.feather, bool)
-            or not np.isfinite(self.feather)
-            or self.feather < 0
-        ):
-            raise ParameterError(f"feather: expected a finite number >= 0 or None, got {self.feather!r}")
         if self.fade is not None and (
             not isinstance(self.fade, (int, np.integer)) or isinstance(self.fade, bool) or self.fade < 0
         ):
@@ -379,7 +376,8 @@ def synthesize_coherent(
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
-    on_palette = blend_off_palette(frames) <= 0.001
+    # blends of two moments stay on the palette (not flames): decides the fades, feathers and junction forecast
+    on_palette = blend_off_palette(frames) <= 0.001 if (p.fade is None or p.hold + p.handover) else True
     fade = (2 if on_palette else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
@@ -615,15 +613,12 @@ def synthesize_coherent(
                 ramps[key] = feather_weights(key[0], key[1], overlap)
             soft[y0:y1, x0:x1] += ramps[key] * piece
             soft_w[y0:y1, x0:x1] += ramps[key]
-        if p.mend and overlap > 0:  # straight steps left at the patches' far ends
-            mend_lines(
-                canvas,
-                soft / np.maximum(soft_w, 1e-6),
-                [x for b in boxes if b[3] > b[2] and b[1] > b[0] for x in (b[2], b[3])],
-                [y for b in boxes if b[3] > b[2] and b[1] > b[0] for y in (b[0], b[1])],
-            )
-        if p.lowpass > 0 and overlap > 0:
-            diff = soft / np.maximum(soft_w, 1e-6) - canvas
+        feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
+        if p.mend and feathered is not None:  # straight steps left at the patches' far ends
+            shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
+            mend_lines(canvas, feathered, [x for b in shown for x in b[2:]], [y for b in shown for y in b[:2]])
+        if p.lowpass > 0 and feathered is not None:
+            diff = feathered - canvas
             canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
         if k < n_fc:
             canvas = jn.blend(k, canvas)
