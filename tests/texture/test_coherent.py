@@ -21,6 +21,15 @@ def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
     return np.repeat(np.clip(np.rint(v), 0, 255).astype(np.uint8), channels, axis=3)
 
 
+def blurred_noise(t, size, seed):
+    """``t`` frames of independent noise, each blurred (sigma 1.5 px): no moment follows from another."""
+    import cv2
+
+    base = np.random.default_rng(seed).normal(size=(t, size, size, 1))
+    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
+    return np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+
+
 def test_travelling_wave_continues_as_the_wave():
     clip = travelling_wave()
     new, stats = synthesize_coherent(clip, 40, params=CoherentParams(patch=16, overlap=6))
@@ -49,12 +58,7 @@ def test_same_input_same_bytes_and_start_in_the_middle():
 
 
 def test_random_noise_video_is_not_replayed():
-    rng = np.random.default_rng(0)
-    base = rng.normal(size=(60, 40, 40, 1))
-    import cv2
-
-    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
-    clip = np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+    clip = blurred_noise(60, 40, 0)
     new, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6))
     # several source moments in every frame: not a copy of one source frame
     assert stats["moments_per_frame"] >= 3
@@ -233,12 +237,7 @@ def test_a_change_that_stays_under_the_cap_is_cut():
 
 def test_each_patch_uses_the_clip_evenly():
     """Even use of the clip, known by construction: half the output resembles the clip's first half."""
-    import cv2
-
-    rng = np.random.default_rng(3)
-    base = rng.normal(size=(48, 32, 32, 1))
-    clip = np.stack([cv2.GaussianBlur(f, (0, 0), 1.5)[..., None] for f in base])
-    clip = np.clip(127 + 400 * clip, 0, 255).astype(np.uint8)
+    clip = blurred_noise(48, 32, 3)
     clip[12:24] = clip[0:12]  # the first 12 frames twice: a stretch that loops back cheaply
     settings = dict(patch=16, overlap=6, hold=0, handover=0)
     share, most = {}, {}
