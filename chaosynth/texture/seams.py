@@ -108,23 +108,26 @@ def cut_mask(
         the minimum-error path and 1 beyond it.
     """
     h, w = placed.shape
-    alpha = np.ones((h, w), np.float32)
     if not placed.any():
-        return alpha
-    err = ((new - old) ** 2).sum(axis=-1)
+        return np.ones((h, w), np.float32)
     # the bands: leading rows with placed pixels in the right half (what the upper patches
     # left), leading columns with placed pixels in the lower half (what the left patch left)
     top = _leading(np.asarray(placed[:, w // 2 :].any(axis=1)))
     left = _leading(np.asarray(placed[h // 2 :, :].any(axis=0)))
     cutter = min_cut if exact else smooth_cut
-    if left > 0:
-        alpha *= _band(err[:, :left], cutter, w, feather_err * new.shape[-1] if feather_err > 0 else 0.0)
+    thr = feather_err * new.shape[-1] if feather_err > 0 else 0.0
+    alpha = None
+    if left > 0:  # the error only where a band needs it
+        alpha = _band(((new[:, :left] - old[:, :left]) ** 2).sum(axis=-1), cutter, w, thr)
     if top > 0:
-        alpha *= _band(err[:top, :].T, cutter, h, feather_err * new.shape[-1] if feather_err > 0 else 0.0).T
-    outside = placed.copy()  # placed pixels in neither band (odd shapes at the frame's edges): keep them
-    outside[:top] = False
-    outside[:, :left] = False
-    alpha[outside] = 0.0
+        band = _band(((new[:top] - old[:top]) ** 2).sum(axis=-1).T, cutter, h, thr).T
+        alpha = np.ascontiguousarray(band) if alpha is None else alpha * band
+    if alpha is None:
+        alpha = np.ones((h, w), np.float32)
+    if top < h and left < w:  # placed pixels in neither band (odd shapes at the frame's edges): keep them
+        outside = placed[top:, left:]
+        if outside.any():
+            alpha[top:, left:][outside] = 0.0
     if soften > 0:
         import cv2
 
