@@ -153,15 +153,15 @@ def fit_local_model(
     aty = np.zeros((c, n_feat + 1))
     yty, rows = np.zeros(c), 0
     yy, xx = np.meshgrid(ys, xs, indexing="ij")
+    # every frame's values at every offset of the sampled positions, gathered once: (T, n, C, side^2)
+    at = np.stack([frames[:, np.clip(yy + dy, 0, h - 1), np.clip(xx + dx, 0, w - 1)] for dy, dx in offs], axis=-1)
+    at = at.reshape(t_all, -1, c, len(offs)).astype(np.float64)
+    ones = np.ones(at.shape[1:3] + (1,))
     for t in moments:
-        cols = []
-        for j in range(dim):
-            f = frames[t - j * lag].astype(np.float32)
-            for dy, dx in offs:
-                cols.append(f[np.clip(yy + dy, 0, h - 1), np.clip(xx + dx, 0, w - 1)].reshape(-1, c))
-        a = np.stack(cols + [np.ones_like(cols[0])], axis=2).astype(np.float64)  # (n, C, F + 1)
+        a = np.concatenate([at[t - j * lag] for j in range(dim)] + [ones], axis=2)  # (n, C, F + 1), delay-major
         y = (frames[t + 1, yy, xx].astype(np.float64) - frames[t, yy, xx]).reshape(-1, c)
-        ata += np.einsum("ncf,ncg->cfg", a, a)
+        ac = np.ascontiguousarray(a.transpose(1, 0, 2))  # (C, n, F + 1)
+        ata += ac.transpose(0, 2, 1) @ ac
         aty += np.einsum("ncf,nc->cf", a, y)
         yty += (y * y).sum(axis=0)
         rows += y.shape[0]
