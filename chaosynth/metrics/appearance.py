@@ -299,11 +299,39 @@ def _colour_counts(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return rgb, n
 
 
-def _chroma_bins(rgb: np.ndarray) -> np.ndarray:
-    """(a*, b*) bin index pairs [shape=(N, 2)] of uint8 RGB colours (skimage rgb2lab, D65)."""
-    from skimage.color import rgb2lab
+# sRGB (D65) to CIE XYZ and the D65 2-degree white: the constants of skimage.color.rgb2lab
+_XYZ_FROM_RGB = np.array(
+    [[0.412453, 0.357580, 0.180423], [0.212671, 0.715160, 0.072169], [0.019334, 0.119193, 0.950227]]
+)
+_D65_WHITE = np.array([0.95047, 1.0, 1.08883])
 
-    lab = rgb2lab(rgb.reshape(-1, 1, 3).astype(np.float64) / 255.0).reshape(-1, 3)
+
+def rgb_to_lab(rgb: np.ndarray) -> np.ndarray:
+    """CIELAB (D65, 2-degree observer) of RGB values in 0..1 [shape=(..., 3)] float64.
+
+    The same operations, in the same order, as ``skimage.color.rgb2lab``:
+    on every 8-bit colour as an (N, 1, 3) array the results are equal bit for
+    bit (a 2-D array goes through another matrix product, and differs by up
+    to 3e-13; tests check both).  Importing
+    ``skimage.color`` imports ``scipy.linalg``, 0.35 s of the renderer's
+    3-second goal on a 64x64 colour clip, spent only to decide whether the
+    clip is a flame (:func:`chaosynth.texture.moments.blend_off_palette`).
+    """
+    arr = np.array(rgb, dtype=np.float64)
+    mask = arr > 0.04045
+    arr[mask] = np.power((arr[mask] + 0.055) / 1.055, 2.4)
+    arr[~mask] /= 12.92
+    arr = (arr @ _XYZ_FROM_RGB.T) / _D65_WHITE
+    mask = arr > 0.008856
+    arr[mask] = np.cbrt(arr[mask])
+    arr[~mask] = 7.787 * arr[~mask] + 16.0 / 116.0
+    x, y, z = arr[..., 0], arr[..., 1], arr[..., 2]
+    return np.stack([(116.0 * y) - 16.0, 500.0 * (x - y), 200.0 * (y - z)], axis=-1)
+
+
+def _chroma_bins(rgb: np.ndarray) -> np.ndarray:
+    """(a*, b*) bin index pairs [shape=(N, 2)] of uint8 RGB colours (:func:`rgb_to_lab`)."""
+    lab = rgb_to_lab(rgb.reshape(-1, 1, 3).astype(np.float64) / 255.0).reshape(-1, 3)
     return np.floor(lab[:, 1:] / CHROMA_BIN).astype(np.int64)
 
 
@@ -325,7 +353,7 @@ def off_palette(source: ArrayLike, synth: ArrayLike) -> float:
     """Share of synthesized pixels whose CIELAB chroma the source never shows.
 
     Pixels are rounded and clipped to 0..255 (as written to a video) and
-    converted with ``skimage.color.rgb2lab`` (D65); the (a*, b*) plane is cut
+    converted to CIELAB (D65, as ``skimage.color.rgb2lab``: :func:`rgb_to_lab`); the (a*, b*) plane is cut
     into 4x4-unit bins, and a synthesized pixel is off-palette when its bin
     holds no source pixel (lightness is ignored: a darker or brighter shade of a
     source colour is not off-palette).

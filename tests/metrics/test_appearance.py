@@ -218,6 +218,32 @@ def test_off_palette_bins_are_four_lab_units():
     assert M.off_palette(src, syn) == pytest.approx(expect)
 
 
+def test_rgb_to_lab_is_skimage_bit_for_bit():
+    from skimage.color import rgb2lab
+
+    from chaosynth.metrics.appearance import rgb_to_lab
+
+    rng = np.random.default_rng(3)
+    rgb = np.concatenate([rng.integers(0, 256, (200_000, 3)), [[0, 0, 0], [255, 255, 255], [10, 10, 11]]])
+    x = (rgb.astype(np.float64) / 255.0).reshape(-1, 1, 3)
+    assert np.array_equal(rgb_to_lab(x), rgb2lab(x))  # the shape the metric uses
+    flat = x.reshape(-1, 3)
+    assert np.allclose(rgb_to_lab(flat), rgb2lab(flat), rtol=0, atol=1e-9)
+
+
+def test_off_palette_does_not_import_scipy():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, numpy as np; from chaosynth.metrics import off_palette; "
+        "c = np.zeros((2, 4, 4, 3), np.uint8); off_palette(c, c + 9); "
+        "print('scipy' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
 # --------------------------------------------------------------------------- report and errors
 
 
