@@ -292,6 +292,11 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
 
 
+def _row_mean(x: np.ndarray) -> np.ndarray:
+    """Mean over all but the first axis (``x.mean(axis=(1, ...))`` without its per-call overhead)."""
+    return x.reshape(x.shape[0], -1).sum(axis=1) / (x.size // max(1, x.shape[0]))
+
+
 def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
     by_pos = {(y0, x0): i for i, (y0, _, x0, _) in enumerate(base)}
     ys, xs = grid.ys, grid.xs
@@ -450,6 +455,9 @@ def synthesize_coherent(
                 typ_step[i] = float(np.median(np.abs(np.diff(r, axis=0)).mean(axis=(1, 2, 3))))
     switches = 0
     cover = np.zeros((n_p, T + 1), np.float64)  # how often each patch has shown each moment
+    r_cov = int(p.cover_radius)
+    cover_win = np.zeros((n_p, T + 1), np.float64)  # ... and the moments within cover_radius of each
+    delay_cols = [full - j * lag for j in range(dim)]
     n_valid = max(1, last_run - lo)
     moments = np.zeros(n_new, np.int64)
     sigma = max(1.0, p.lowpass * overlap)
@@ -480,7 +488,7 @@ def synthesize_coherent(
         areas *= (H * W) / max(1.0, areas.sum())
         use_budget = budget and k > 0
         if use_budget:
-            prev_out = out[k - 1]
+            prev_out = out[k - 1].astype(np.float32)
             # predicted frame change: every patch continuing its track (a patch at the clip's end at its
             # typical step); each placed patch then adds what its choice changes beyond that
             base_d = typ_step.copy()
@@ -503,7 +511,7 @@ def synthesize_coherent(
             Di = D[i]
             dq = np.zeros(full.size, np.float64)
             for j in range(dim):
-                dq += Di[hist[max(0, now - j * lag)], full - j * lag]
+                dq += Di[hist[max(0, now - j * lag)]][delay_cols[j]]
             sel = dq[:n_sel]
             nb = np.argpartition(sel, kk - 1)[:kk] if kk < n_sel else np.arange(n_sel)
             cands = set((full[nb] + 1).tolist())
@@ -521,17 +529,19 @@ def synthesize_coherent(
             trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
             cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
             region = placed[y0:y1, x0:x1]
+            g2 = None  # the candidates on every other pixel, float32 (the mismatch and the budget share it)
             if region.any():
                 # the overlap's mismatch, on every other pixel (4x cheaper, the same choice in practice)
                 sub = region[::2, ::2]
                 if not sub.any():
                     sub = region
                     old = canvas[y0:y1, x0:x1][sub]
-                    cpx = src[cand, y0:y1, x0:x1][:, sub]
+                    cpx = src[cand, y0:y1, x0:x1][:, sub].astype(np.float32)
                 else:
                     old = canvas[y0:y1:2, x0:x1:2][sub]
-                    cpx = src[cand, y0:y1:2, x0:x1:2][:, sub]
-                mis = ((cpx.astype(np.float32) - old[None]) ** 2).mean(axis=(1, 2))
+                    g2 = src[cand, y0:y1:2, x0:x1:2].astype(np.float32)
+                    cpx = g2[:, sub]
+                mis = _row_mean((cpx - old[None]) ** 2)
                 cost += p.w_seam * mis / pix_step
             if k < n_fc and p.w_junction > 0:  # agree with the forecast the output is handed over from
                 mis = forecast_mismatch(src, cand, (y0, y1, x0, x1), jn.forecast[k])
@@ -544,19 +554,19 @@ def synthesize_coherent(
                 cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
             if use_budget:
                 ys_, xs_ = slice(y0, y1, sub_step), slice(x0, x1, sub_step)
-                cp = src[cand, ys_, xs_].astype(np.float32)
+                cp = g2.copy() if (g2 is not None and sub_step == 2) else src[cand, ys_, xs_].astype(np.float32)
                 sw_c = cand != prev + 1
                 if fade_left[i] > 0:
                     a = fade_left[i] / (fade + 1.0)
                     cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
                 can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
-                d_c = np.abs(cp - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
+                d_c = _row_mean(np.abs(cp - prev_out[ys_, xs_]))
                 est = change + areas[i] / (H * W) * (d_c - base_d[i])
                 fade_c = np.zeros(cand.size, bool)
                 if can_fade:
                     a = fade / (fade + 1.0)
                     cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
-                    d_f = np.abs(cf - prev_out[ys_, xs_]).mean(axis=(1, 2, 3))
+                    d_f = _row_mean(np.abs(cf - prev_out[ys_, xs_]))
                     est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
                     # fade only where a cut would take the frame's change over the cap (or always)
                     need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
@@ -566,9 +576,7 @@ def synthesize_coherent(
                 cost += p.w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
             if p.w_cover > 0:
                 # how much more often than its share this patch has shown the candidate's moments
-                r_ = p.cover_radius
-                csum = np.concatenate([[0.0], np.cumsum(cover[i])])
-                win = (csum[np.minimum(cand + r_ + 1, T + 1)] - csum[np.maximum(cand - r_, 0)]) / (2 * r_ + 1)
+                win = cover_win[i, cand] / (2 * r_cov + 1)
                 own = cover[i, np.minimum(cand, T)] if p.cover_track else 0.0
                 win = np.where(cand == prev + 1, own, win)  # its own track: that moment
                 cost += p.w_cover * np.maximum(0.0, win - (k + 1) / n_valid)
@@ -583,6 +591,7 @@ def synthesize_coherent(
                 do_fade = True
             labels[i, now + 1] = c
             cover[i, c] += 1
+            cover_win[i, max(0, c - r_cov) : c + r_cov + 1] += 1
             if c != prev + 1:
                 switches += 1
                 # cross-fade from the old track while it still runs; an old track at the
