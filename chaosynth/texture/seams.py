@@ -217,14 +217,15 @@ def mend_lines(
             return
         spread = cv2.GaussianBlur(bad, (1, 0), sigmaX=0.5, sigmaY=2.0, borderType=cv2.BORDER_REPLICATE)
         m = np.minimum(np.maximum(bad, spread.reshape(bad.shape) * 2.0), 1.0)
-        for j in np.flatnonzero(m.any(axis=0)):
+        offs = np.arange(-half, half)
+        ramp = (1.0 - np.abs(offs + 0.5) / half).astype(np.float32)
+        for j in np.flatnonzero(m.any(axis=0)):  # one line at a time: lines closer than 2 * half share columns
             x, rows = int(xs[j]), np.flatnonzero(m[:, j] > 0)
-            mj = m[rows, j][:, None]
-            for off in range(-half, half):
-                col = x + off
-                if 0 <= col < n:
-                    w = mj * (1.0 - abs(off + 0.5) / half)
-                    c[rows, col] = (1.0 - w) * c[rows, col] + w * s[rows, col]
+            ok = (x + offs >= 0) & (x + offs < n)
+            cols = x + offs[ok]
+            w = (m[rows, j][:, None] * ramp[ok][None, :])[..., None]  # (rows, cols, 1)
+            ix = np.ix_(rows, cols)
+            c[ix] = (1.0 - w) * c[ix] + w * s[ix]
 
     mend(canvas, smooth, sorted(set(columns)))
     mend(canvas.transpose(1, 0, 2), smooth.transpose(1, 0, 2), sorted(set(rows)))
