@@ -458,6 +458,7 @@ def synthesize_coherent(
     r_cov = int(p.cover_radius)
     cover_win = np.zeros((n_p, T + 1), np.float64)  # ... and the moments within cover_radius of each
     delay_cols = [full - j * lag for j in range(dim)]
+    patch_ids = np.arange(n_p)
     n_valid = max(1, last_run - lo)
     moments = np.zeros(n_new, np.int64)
     sigma = max(1.0, p.lowpass * overlap)
@@ -502,6 +503,15 @@ def synthesize_coherent(
                         cp = (1 - a) * cp + a * src[int(fade_from[j]) + 1, ys_, xs_]
                     base_d[j] = float(np.abs(cp - prev_out[ys_, xs_]).mean())
             change = float(areas @ base_d) / (H * W)
+        # every patch's delay distance to every source moment, and the successors of its nearest ones
+        # (its own history only: nothing placed in this frame changes them)
+        dq_all = np.zeros((n_p, full.size), np.float64)
+        for j in range(dim):
+            dq_all += D[patch_ids, labels[:, max(0, now - j * lag)]][:, delay_cols[j]]
+        if kk < n_sel:
+            next_all = full[np.argpartition(dq_all[:, :n_sel], kk - 1, axis=1)[:, :kk]] + 1
+        else:
+            next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
         for i, (y0, y1, x0, x1) in enumerate(boxes):
             hist = labels[i]
             prev = int(hist[now])
@@ -509,12 +519,8 @@ def synthesize_coherent(
                 labels[i, now + 1] = prev + 1 if prev + 1 <= T - 1 else prev
                 continue
             Di = D[i]
-            dq = np.zeros(full.size, np.float64)
-            for j in range(dim):
-                dq += Di[hist[max(0, now - j * lag)]][delay_cols[j]]
-            sel = dq[:n_sel]
-            nb = np.argpartition(sel, kk - 1)[:kk] if kk < n_sel else np.arange(n_sel)
-            cands = set((full[nb] + 1).tolist())
+            dq = dq_all[i]
+            cands = set(next_all[i].tolist())
             if prev + 1 <= last_run:
                 cands.add(prev + 1)
             for q in (left_of[i], top_of[i]):

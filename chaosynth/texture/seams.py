@@ -138,9 +138,9 @@ def cut_mask(
     thr = feather_err * new.shape[-1] if feather_err > 0 else 0.0
     alpha = None
     if left > 0:  # the error only where a band needs it
-        alpha = _band(((new[:, :left] - old[:, :left]) ** 2).sum(axis=-1), cutter, w, thr)
+        alpha = _band(_sq_err(new[:, :left], old[:, :left]), cutter, w, thr)
     if top > 0:
-        band = _band(((new[:top] - old[:top]) ** 2).sum(axis=-1).T, cutter, h, thr).T
+        band = _band(_sq_err(new[:top], old[:top]).T, cutter, h, thr).T
         alpha = np.ascontiguousarray(band) if alpha is None else alpha * band
     if alpha is None:
         alpha = np.ones((h, w), np.float32)
@@ -150,8 +150,14 @@ def cut_mask(
             alpha[top:, left:][outside] = 0.0
     if soften > 0:
         alpha = blur_matrix(h, float(soften)) @ alpha @ blur_matrix(w, float(soften)).T
-    alpha[~placed] = 1.0
+    np.copyto(alpha, np.float32(1.0), where=~placed)
     return alpha
+
+
+def _sq_err(new: np.ndarray, old: np.ndarray) -> np.ndarray:
+    """Squared difference summed over the channels [shape=(h, w)]."""
+    d = (new - old) ** 2
+    return d[..., 0] if d.shape[-1] == 1 else d.sum(axis=-1)
 
 
 def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
@@ -173,8 +179,10 @@ def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
 
 def _leading(flags: np.ndarray) -> int:
     """Length of the leading run of True in a 1-D bool array."""
-    off = np.flatnonzero(~flags)
-    return int(off[0]) if off.size else int(flags.size)
+    if flags.size == 0:
+        return 0
+    first_false = int(np.argmin(flags))  # argmin of a bool array: the first False (0 if all are True)
+    return first_false if first_false or not flags[0] else int(flags.size)
 
 
 def feather_weights(h: int, w: int, overlap: int) -> np.ndarray:
