@@ -50,7 +50,7 @@ sys.path.insert(0, str(ROOT))
 from chaosynth.contact_sheet import write_contact_sheet  # noqa: E402
 from chaosynth.io.video import read_video, write_video  # noqa: E402
 from chaosynth.jsonsafe import jsonable  # noqa: E402
-from chaosynth.metrics import appearance_report, seam_score, texture_report  # noqa: E402
+from chaosynth.metrics import appearance_report, seam_score, texture_report, windowed_mean_drift  # noqa: E402
 
 LENGTH = 3  # output length as a multiple of the input's
 DEFAULT_METHODS = ("coherent", "kernel", "video-texture")
@@ -188,19 +188,19 @@ def _f(x, spec=".2f"):
 
 
 HEADER = (
-    "| clip | method | frames | s | grain | first 5 | seam [src halves] | struct | colour % | std | drift "
+    "| clip | method | frames | s | grain | first 5 | seam [src halves] | struct | colour % | std | drift [src] "
     "| sat | jumps (>max) | copy % | checks |"
 )
 
 
-def row(label: str, method: str, shape, r: dict, seconds: float, floor: float) -> str:
+def row(label: str, method: str, shape, r: dict, seconds: float, floor: float, drift_floor: float) -> str:
     t, h, w, c = shape
     first = " ".join(_f(x) for x in r["grain_first"])
     return (
         f"| {label} {w}x{h}{'' if c == 3 else ' grey'} | {method} | {t}->{LENGTH * t} | {seconds:.1f} "
         f"| {_f(r['grain'])} | {first} | {_f(r['seam_score'])} [{_f(floor)}] | {_f(r['structure_ratio'])} "
         f"| {100 * r['off_palette']:.2f} | {_f(r['std_ratio_min'])}-{_f(r['std_ratio_max'])} "
-        f"| {_f(r['mean_drift_max'])} | {r['saturation_excess']:+.4f} "
+        f"| {_f(r['mean_drift_max'])} [{_f(drift_floor)}] | {r['saturation_excess']:+.4f} "
         f"| {r['jump_count']} ({r['jump_count_above_max']}) | {100 * r['near_copy_fraction']:.0f} | {checks(r)} |"
     )
 
@@ -248,7 +248,7 @@ def main(argv=None) -> int:
         "source's second half against its first: the noise floor]; struct = median SSIM of a synthesized frame "
         "to its most similar source frame / the same among source frames (|dt| > 2); colour = synthesized pixels "
         "in CIELAB chroma bins the source never uses; std = windowed temporal std ratio range; drift = max "
-        "windowed mean drift in source sigmas (windows of T/4 frames); sat = saturation excess; jumps = frame jumps above the source's "
+        "windowed mean drift in source sigmas (windows of T/4 frames) [the same figure of the source's own windows]; sat = saturation excess; jumps = frame jumps above the source's "
         "99th percentile (above its maximum); copy = near-copies of a source frame. Checks in order: "
         + "; ".join(f"{k} {v}" for k, v in BANDS.items())
         + ".",
@@ -266,6 +266,7 @@ def main(argv=None) -> int:
             fps = read_video(DATA / file, max_frames=2).fps
             half = len(frames) // 2
             floor = seam_score(frames[:half], frames[half:])["seam_score"]
+            drift_floor = float(windowed_mean_drift(frames, frames, max(2, len(frames) // 4)).max())
             sheet = {}
             for mlabel, glob, margs in methods:
                 print(f"{label}: {mlabel}...", file=sys.stderr, flush=True)
@@ -279,7 +280,7 @@ def main(argv=None) -> int:
                     lines.append(line)
                     continue
                 r = figures(frames, new)
-                line = row(label, mlabel, frames.shape, r, seconds, floor)
+                line = row(label, mlabel, frames.shape, r, seconds, floor, drift_floor)
                 print(line, flush=True)
                 lines.append(line)
                 sheet[mlabel] = new
@@ -291,6 +292,7 @@ def main(argv=None) -> int:
                         "shape": list(frames.shape),
                         "seconds": seconds,
                         "seam_floor": floor,
+                        "drift_floor": drift_floor,
                         "checks": checks(r),
                         "figures": r,
                         "cli": {k: cli.get(k) for k in ("timing", "patches", "lag", "dim")},
