@@ -229,30 +229,33 @@ def mend_lines(
     np.ndarray [shape=(H, W, C)] float32
         ``canvas``, changed in place.
     """
+    _mend_columns(canvas, smooth, sorted(set(columns)), half, ratio, floor)
+    _mend_columns(canvas.transpose(1, 0, 2), smooth.transpose(1, 0, 2), sorted(set(rows)), half, ratio, floor)
+    return canvas
+
+
+def _mend_columns(c: np.ndarray, s: np.ndarray, lines: list[int], half: int, ratio: float, floor: float) -> None:
+    """:func:`mend_lines` along vertical lines (``c``, ``s`` may be transposed views)."""
     import cv2
 
-    def mend(c: np.ndarray, s: np.ndarray, lines: list[int]) -> None:
-        n = c.shape[1]
-        xs = np.array([x for x in lines if 2 <= x <= n - 2], np.int64)
-        if xs.size == 0:
-            return
-        d = np.abs(c[:, 1:] - c[:, :-1]).mean(axis=-1)  # d[:, x - 1]: the step between columns x - 1 and x
-        step, beside = d[:, xs - 1], 0.5 * (d[:, xs - 2] + d[:, xs])
-        bad = (step > ratio * beside + floor).astype(np.float32)
-        if not bad.any():
-            return
-        spread = cv2.GaussianBlur(bad, (1, 0), sigmaX=0.5, sigmaY=2.0, borderType=cv2.BORDER_REPLICATE)
-        m = np.minimum(np.maximum(bad, spread.reshape(bad.shape) * 2.0), 1.0)
-        offs = np.arange(-half, half)
-        ramp = (1.0 - np.abs(offs + 0.5) / half).astype(np.float32)
-        for j in np.flatnonzero(m.any(axis=0)):  # one line at a time: lines closer than 2 * half share columns
-            x, rows = int(xs[j]), np.flatnonzero(m[:, j] > 0)
-            ok = (x + offs >= 0) & (x + offs < n)
-            cols = x + offs[ok]
-            w = (m[rows, j][:, None] * ramp[ok][None, :])[..., None]  # (rows, cols, 1)
-            ix = np.ix_(rows, cols)
-            c[ix] = (1.0 - w) * c[ix] + w * s[ix]
+    n = c.shape[1]
+    xs = np.array([x for x in lines if 2 <= x <= n - 2], np.int64)
+    if xs.size == 0:
+        return
 
-    mend(canvas, smooth, sorted(set(columns)))
-    mend(canvas.transpose(1, 0, 2), smooth.transpose(1, 0, 2), sorted(set(rows)))
-    return canvas
+    def steps(at: np.ndarray) -> np.ndarray:  # the step between columns at - 1 and at, per row
+        return np.abs(c[:, at] - c[:, at - 1]).mean(axis=-1)
+
+    step, beside = steps(xs), 0.5 * (steps(xs - 1) + steps(xs + 1))
+    bad = (step > ratio * beside + floor).astype(np.float32)
+    if not bad.any():
+        return
+    spread = cv2.GaussianBlur(bad, (1, 0), sigmaX=0.5, sigmaY=2.0, borderType=cv2.BORDER_REPLICATE)
+    m = np.minimum(np.maximum(bad, spread.reshape(bad.shape) * 2.0), 1.0)
+    ramp = (1.0 - np.abs(np.arange(-half, half) + 0.5) / half).astype(np.float32)
+    for j in np.flatnonzero(m.any(axis=0)):  # one line at a time: lines closer than 2 * half share columns
+        x, rows = int(xs[j]), np.flatnonzero(m[:, j] > 0)
+        r0, r1 = int(rows[0]), int(rows[-1]) + 1  # rows between with m = 0 get weight 0: unchanged
+        c0, c1 = max(0, x - half), min(n, x + half)
+        w = (m[r0:r1, j][:, None] * ramp[c0 - (x - half) : c1 - (x - half)][None, :])[..., None]
+        c[r0:r1, c0:c1] = (1.0 - w) * c[r0:r1, c0:c1] + w * s[r0:r1, c0:c1]
