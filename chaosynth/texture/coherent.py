@@ -15,8 +15,7 @@ Here the same ingredients choose *which source moment* each patch shows:
    source moments whose delay vectors are nearest to the patch's own history
    (what it has shown so far): the Nadaraya-Watson neighbour set;
 3. **choice** — among their successors, the patch's own next moment and the
-   moments its placed neighbours (left, above, above left and above right)
-   just took, the one of least
+   moments its left and upper neighbours just took, the one of least
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
    + w_share * [too much of the frame already shows it] + w_jump * [the
    frame's change above its cap] + w_cover * [the patch has shown it more
@@ -204,12 +203,6 @@ class CoherentParams:
         where a later patch keeps what was placed beside an earlier patch's
         end, in the corner of two overlaps, a short straight edge between
         two moments stayed (HD flame crop).
-    diagonal : bool
-        Also offer the moments the neighbours above left and above right
-        just took (their pixels fill the corners of the overlap): flame
-        320x180 seam score 1.71-1.77 -> 1.57-1.66 over seeds 0-2, the other
-        clips within their spread (BENCHMARKS.md); ``False``: the left and
-        upper neighbours' only.
     """
 
     patch: int | None = None
@@ -244,7 +237,6 @@ class CoherentParams:
     cover_radius: int = 5
     cover_track: bool = True
     mend: bool = True
-    diagonal: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -283,7 +275,7 @@ class CoherentParams:
                 continue
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        for name in ("fade_needed", "cover_track", "mend", "diagonal"):
+        for name in ("fade_needed", "cover_track", "mend"):
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
         if not 0 <= self.share_cap < 1:
@@ -305,17 +297,18 @@ def _row_mean(x: np.ndarray) -> np.ndarray:
     return x.reshape(x.shape[0], -1).sum(axis=1) / (x.size // max(1, x.shape[0]))
 
 
-def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> np.ndarray:
-    """The placed neighbours of every patch [shape=(n, 4)]: left, top, top-left, top-right (-1: none)."""
+def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
     by_pos = {(y0, x0): i for i, (y0, _, x0, _) in enumerate(base)}
     ys, xs = grid.ys, grid.xs
-    nbr = np.full((len(base), 4), -1)
+    left = np.full(len(base), -1)
+    top = np.full(len(base), -1)
     for i, (y0, _, x0, _) in enumerate(base):
         a, b = ys.index(y0), xs.index(x0)
-        for k, (da, db) in enumerate(((0, -1), (-1, 0), (-1, -1), (-1, 1))):
-            if 0 <= a + da < len(ys) and 0 <= b + db < len(xs):
-                nbr[i, k] = by_pos[(ys[a + da], xs[b + db])]
-    return nbr
+        if b > 0:
+            left[i] = by_pos[(y0, xs[b - 1])]
+        if a > 0:
+            top[i] = by_pos[(ys[a - 1], x0)]
+    return left, top
 
 
 def synthesize_coherent(
@@ -432,7 +425,7 @@ def synthesize_coherent(
         ),
         1e-6,
     )
-    placed_nbrs = _neighbour_index(base, grid)[:, : 4 if p.diagonal else 2]
+    left_of, top_of = _neighbour_index(base, grid)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
     out = np.empty((n_new, H, W, C), np.uint8)
@@ -530,7 +523,7 @@ def synthesize_coherent(
             cands = set(next_all[i].tolist())
             if prev + 1 <= last_run:
                 cands.add(prev + 1)
-            for q in placed_nbrs[i]:
+            for q in (left_of[i], top_of[i]):
                 if q >= 0:
                     cands.add(int(labels[q, now + 1]))
             cand = np.array(sorted(cands), np.int64)

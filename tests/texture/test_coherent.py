@@ -286,19 +286,3 @@ def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
     jn = junction(clip, 23, 3, 3, min_keep=np.inf)
     assert np.all(jn.weights == 0) and len(jn.targets) == 6
     assert np.any(junction(clip, 23, 3, 3).weights > 0)
-
-
-def test_placed_neighbours_are_left_top_and_both_upper_corners():
-    from chaosynth.texture.coherent import _neighbour_index
-    from chaosynth.texture.patches import PatchGrid
-
-    grid = PatchGrid(30, 30, patch=12, overlap=3)  # strides of 9: a 3 x 3 grid, numbered in raster order
-    base = grid.boxes()
-    assert len(base) == 9
-    nbr = _neighbour_index(base, grid)
-    assert nbr[4].tolist() == [3, 1, 0, 2]  # the centre: left, above, above left, above right
-    assert nbr[0].tolist() == [-1, -1, -1, -1]
-    assert nbr[2].tolist() == [1, -1, -1, -1]
-    assert nbr[5].tolist() == [4, 2, 1, -1]  # right column: nothing above right
-    assert nbr[6].tolist() == [-1, 3, -1, 4]  # left column: nothing to the left
-    assert (nbr < np.arange(9)[:, None]).all()  # every one is placed before the patch
