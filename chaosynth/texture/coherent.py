@@ -186,7 +186,7 @@ class CoherentParams:
         lasting double exposure of two moments (the full flag's flying end
         ghosted in every late frame; sharp without it), where the fade of a
         changing patch lasts two frames.
-    w_cover, cover_radius, cover_track : float, int, bool
+    w_cover, cover_radius, cover_track : float, int, bool or None
         Even use of the clip: each patch counts the moments it has shown; a
         candidate whose moments (within ``cover_radius`` frames, for a
         switch; that moment itself, for the track going on, with
@@ -196,7 +196,15 @@ class CoherentParams:
         moments happen to have an edge stands out in the average (seam
         score: flag crop 1.39 -> 1.17, tree 1.33 -> 1.15, goldenlines 1.39 ->
         1.21, at the price of goldenlines' frame jumps 1 -> 5; BENCHMARKS.md).
-        0 = off.
+        0 = off.  ``cover_track`` ``None``: on where the clip gets no fade
+        (flames), off elsewhere.  Counting the track going on makes a patch
+        leave a track that comes back into moments it has shown, and on a
+        clip with fades every such switch of a structured texture can show as
+        a double exposure: the full flag's patches switched in 39% of frames
+        (14% without), its flying end ghosted in most late frames, with 6
+        frame jumps (2 without).  On flames, whose switches are cuts, it keeps
+        the seams down (over seeds 0-2: flame crop 1.45-1.53 -> 1.30-1.39,
+        flame 320x180 1.93-2.03 -> 1.71-1.77).
     mend : bool
         Blend straight steps left along the patches' edges into the
         feathered composite (:func:`chaosynth.texture.seams.mend_lines`):
@@ -235,7 +243,7 @@ class CoherentParams:
     feather: float | None = None
     w_cover: float = 5.0
     cover_radius: int = 5
-    cover_track: bool = True
+    cover_track: bool | None = None
     mend: bool = True
 
     def __post_init__(self) -> None:
@@ -276,6 +284,8 @@ class CoherentParams:
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
         for name in ("fade_needed", "cover_track", "mend"):
+            if name == "cover_track" and self.cover_track is None:
+                continue
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
         if not 0 <= self.share_cap < 1:
@@ -385,7 +395,8 @@ def synthesize_coherent(
     on_palette = blend_off_palette(frames) <= 0.001 if (p.fade is None or p.hold + p.handover) else True
     fade = (2 if on_palette else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
-    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather)
+    cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
+    p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0

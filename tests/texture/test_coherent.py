@@ -241,13 +241,14 @@ def test_each_patch_uses_the_clip_evenly():
     clip[12:24] = clip[0:12]  # the first 12 frames twice: a stretch that loops back cheaply
     settings = dict(patch=16, overlap=6, hold=0, handover=0)
     share, most = {}, {}
-    for w in (0.0, 5.0):
-        new, stats = synthesize_coherent(clip, 192, params=CoherentParams(w_cover=w, **settings))
+    for key, extra in (("off", dict(w_cover=0.0)), ("track", dict(cover_track=True)), ("default", {})):
+        new, stats = synthesize_coherent(clip, 192, params=CoherentParams(**extra, **settings))
         d = ((new[:, None, ::2, ::2].astype(float) - clip[None, :, ::2, ::2]) ** 2).mean(axis=(2, 3, 4))
-        share[w], most[w] = float(np.mean(d.argmin(axis=1) < 24)), stats["most_shown"]
-    assert abs(share[5.0] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
-    assert share[0.0] < share[5.0]
-    assert most[5.0] < most[0.0]
+        share[key], most[key] = float(np.mean(d.argmin(axis=1) < 24)), stats["most_shown"]
+    assert stats["settings"]["cover_track"] is False  # a clip with fades: the track going on is not counted
+    assert abs(share["track"] - 0.5) < 0.1  # measured 0.47; without the coverage cost 0.24
+    assert share["off"] < share["default"] <= share["track"]  # measured 0.24 < 0.38 <= 0.47
+    assert most["track"] < most["off"] and most["default"] < most["off"]
 
 
 def test_mend_lines_blends_a_straight_step_into_the_smooth_composite():
@@ -279,9 +280,13 @@ def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
     clip[..., 0] = np.where(wave, 255, 0)
     clip[..., 1] = np.where(wave, 0, 255)
     _, stats = synthesize_coherent(clip, 6, params=CoherentParams(patch=16, overlap=6))
-    assert (stats["settings"]["fade"], stats["settings"]["feather"]) == (0, 0.01)
+    assert (stats["settings"]["fade"], stats["settings"]["feather"], stats["settings"]["cover_track"]) == (
+        0,
+        0.01,
+        True,
+    )
     _, grey = synthesize_coherent(travelling_wave(t=24, size=32), 6, params=CoherentParams(patch=16, overlap=6))
-    assert (grey["settings"]["fade"], grey["settings"]["feather"]) == (2, 0.0)
+    assert (grey["settings"]["fade"], grey["settings"]["feather"], grey["settings"]["cover_track"]) == (2, 0.0, False)
     # the junction's forecast is not shown there (weights 0), its gradient targets still apply
     jn = junction(clip, 23, 3, 3, min_keep=np.inf)
     assert np.all(jn.weights == 0) and len(jn.targets) == 6
