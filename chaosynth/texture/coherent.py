@@ -428,14 +428,14 @@ def synthesize_coherent(
     src = frames  # uint8; patches are converted as they are used (an HD clip in float32 would be GBs)
     steps = np.array([float(np.mean(np.diagonal(D[i], 1))) * dim for i in range(n_p)])
     steps = np.maximum(steps, 1e-6 + 1e-3 * max(float(steps.max()), 1e-6))
-    pix_step = max(
-        float(
-            np.median(
-                [np.mean((src[i + 1, ::2, ::2].astype(np.float32) - src[i, ::2, ::2]) ** 2) for i in range(T - 1)]
-            )
-        ),
-        1e-6,
-    )
+    # the clip's typical frame step (mean squared, on every other pixel), 16 steps at a time
+    half = src[:, ::2, ::2]
+
+    def mean_sq_steps(a: int) -> np.ndarray:
+        q = ((half[a + 1 : a + 17].astype(np.float32) - half[a : min(a + 16, T - 1)]) ** 2).reshape(-1, half[0].size)
+        return q.sum(axis=1) / q.shape[1]  # = each step's mean
+
+    pix_step = max(float(np.median(np.concatenate([mean_sq_steps(a) for a in range(0, T - 1, 16)]))), 1e-6)
     left_of, top_of = _neighbour_index(base, grid)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
@@ -512,7 +512,8 @@ def synthesize_coherent(
                     if fade_left[j] > 0:
                         a = fade_left[j] / (fade + 1.0)
                         cp = (1 - a) * cp + a * src[int(fade_from[j]) + 1, ys_, xs_]
-                    base_d[j] = float(np.abs(cp - prev_out[ys_, xs_]).mean())
+                    d = np.abs(cp - prev_out[ys_, xs_])
+                    base_d[j] = float(d.sum() / d.size)  # = d.mean(), without its per-call overhead
             change = float(areas @ base_d) / (H * W)
         # every patch's delay distance to every source moment, and the successors of its nearest ones
         # (its own history only: nothing placed in this frame changes them)
@@ -537,11 +538,9 @@ def synthesize_coherent(
             for q in (left_of[i], top_of[i]):
                 if q >= 0:
                     cands.add(int(labels[q, now + 1]))
-            cand = np.array(sorted(cands), np.int64)
             # no stalls and no short loops: a patch never steps back by less than min_back frames
-            keep = (cand > prev) | (cand < prev - min_back)
-            if keep.any():
-                cand = cand[keep]
+            forward = [c for c in cands if c > prev or c < prev - min_back]
+            cand = np.array(sorted(forward or cands), np.int64)
             before = cand - 1
             trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
             cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
