@@ -432,8 +432,7 @@ def synthesize_coherent(
     half = src[:, ::2, ::2]
 
     def mean_sq_steps(a: int) -> np.ndarray:
-        q = ((half[a + 1 : a + 17].astype(np.float32) - half[a : min(a + 16, T - 1)]) ** 2).reshape(-1, half[0].size)
-        return q.sum(axis=1) / q.shape[1]  # = each step's mean
+        return _row_mean((half[a + 1 : a + 17].astype(np.float32) - half[a : min(a + 16, T - 1)]) ** 2)
 
     pix_step = max(float(np.median(np.concatenate([mean_sq_steps(a) for a in range(0, T - 1, 16)]))), 1e-6)
     left_of, top_of = _neighbour_index(base, grid)

@@ -169,7 +169,7 @@ def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
     import cv2
 
     e = err[np.arange(err.shape[0]), cut].astype(np.float32)[:, None]
-    if e.shape[0] > 1:
+    if e.shape[0] > 1:  # cv2, not blur_matrix: a constant error must stay exactly at the threshold (a pure step)
         e = cv2.GaussianBlur(e, (1, 0), sigmaX=0.5, sigmaY=max(1.0, err.shape[1] / 2), borderType=cv2.BORDER_REPLICATE)
     f = np.clip(e.reshape(-1, 1) / thr - 1.0, 0.0, 1.0)
     # a band over the whole patch (a sliver at the frame's edge) keeps what is placed instead
