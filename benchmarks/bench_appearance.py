@@ -295,7 +295,18 @@ def main(argv=None) -> int:
                         "drift_floor": drift_floor,
                         "checks": checks(r),
                         "figures": r,
-                        "cli": {k: cli.get(k) for k in ("timing", "patches", "lag", "dim")},
+                        "cli": {
+                            k: cli.get(k)
+                            for k in (
+                                "timing",
+                                "patches",
+                                "lag",
+                                "dim",
+                                "switch_rate",
+                                "limited_frames",
+                                "limited_weight_min",
+                            )
+                        },
                     }
                 )
             if sheet:

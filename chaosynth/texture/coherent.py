@@ -211,6 +211,18 @@ class CoherentParams:
         where a later patch keeps what was placed beside an earlier patch's
         end, in the corner of two overlaps, a short straight edge between
         two moments stayed (HD flame crop).
+    change_limit : float or None
+        No output frame changes from the one before it (mean absolute
+        difference, :func:`chaosynth.metrics.frame_jumps`) by more than this
+        percentile of the source's own frame changes: a frame above it
+        becomes a one-frame dissolve from the frame before
+        (:func:`limit_change`).  The frame-change budget (``w_jump``) keeps
+        most frames under it by its choices; what it lets through is small
+        (seed 0, 3x: goldenlines 7 frames, the largest 23% above the source's
+        99th percentile; flame 320x180 10 frames, 12%; the full flag 2,
+        5%), and each was a visible pop of many patches changing at once
+        (BENCHMARKS.md: the new frame keeps a weight of 0.81 at the least).
+        ``None``: no limit.
     """
 
     patch: int | None = None
@@ -245,6 +257,7 @@ class CoherentParams:
     cover_radius: int = 5
     cover_track: bool | None = None
     mend: bool = True
+    change_limit: float | None = 99.0
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -288,6 +301,12 @@ class CoherentParams:
                 continue
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
+        if self.change_limit is not None and (
+            not isinstance(self.change_limit, (int, float))
+            or isinstance(self.change_limit, bool)
+            or not 0 < self.change_limit <= 100
+        ):
+            raise ParameterError(f"change_limit: expected a percentile in (0, 100] or None, got {self.change_limit!r}")
         if not 0 <= self.share_cap < 1:
             raise ParameterError(f"share_cap: must be in [0, 1), got {self.share_cap!r}")
         if not self.share_cap <= self.share_limit < 1:
@@ -300,6 +319,44 @@ class CoherentParams:
             v = getattr(self, name)
             if not isinstance(v, (int, np.integer)) or isinstance(v, bool) or v < 0:
                 raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
+
+
+def limit_change(frame: np.ndarray, exact: np.ndarray, prev: np.ndarray, limit: float) -> float:
+    """Bring ``frame``'s change from ``prev`` to at most ``limit``, in place; returns the new frame's weight.
+
+    The change is :func:`chaosynth.metrics.frame_jumps`'s (mean absolute
+    difference over pixels and channels).  Above ``limit`` the frame becomes
+    ``prev + w * (exact - prev)`` (``exact``: the frame before rounding), a
+    one-frame dissolve with the weight ``w < 1`` that just meets the limit
+    after rounding; at or below it nothing changes and 1.0 is returned.
+
+    Parameters
+    ----------
+    frame : np.ndarray [shape=(H, W, C)] uint8
+        The rendered frame (``exact`` rounded), changed in place.
+    exact : np.ndarray [shape=(H, W, C)] float32
+    prev : np.ndarray [shape=(H, W, C)] uint8
+        The frame before it.
+    limit : float
+    """
+    p32 = prev.astype(np.float32)
+    d = np.abs(frame.astype(np.float32) - p32)
+    change = float(d.sum(dtype=np.float64) / d.size)
+    if change <= limit:
+        return 1.0
+    step = exact - p32
+    full = float(np.abs(step).sum(dtype=np.float64) / step.size)
+    w = min(1.0, limit / max(full, 1e-12))
+    for _ in range(8):  # rounding can put the mean a little above the limit: step the weight down
+        cand = to_uint8(p32 + w * step)
+        d = np.abs(cand.astype(np.float32) - p32)
+        if float(d.sum(dtype=np.float64) / d.size) <= limit:
+            break
+        w *= 0.995
+    else:
+        cand, w = prev.copy(), 0.0
+    frame[...] = cand
+    return float(w)
 
 
 def _row_mean(x: np.ndarray) -> np.ndarray:
@@ -450,10 +507,14 @@ def synthesize_coherent(
     last_run = max(lo + 1, T - 1 - int(fade))
     kk = min(p.neighbours, n_sel)
     budget = p.w_jump > 0 or (p.fade_needed and fade > 0)
-    if budget:
+    if budget or p.change_limit is not None:
         from chaosynth.metrics.jumps import frame_jumps
 
         sj = frame_jumps(frames)
+    # the largest frame change allowed (the source's change_limit percentile); limited: frames brought under it
+    lim = float(np.percentile(sj, p.change_limit)) if p.change_limit is not None else np.inf
+    limited: list[float] = []
+    if budget:
         jump_typ = float(np.median(sj))
         cap = jump_typ + p.jump_cap * (float(np.percentile(sj, 99)) - jump_typ)
         sub_step = max(2, patch // 24)  # the budget samples at most about 24 x 24 pixels of a patch
@@ -649,6 +710,10 @@ def synthesize_coherent(
         if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
             canvas[still] = still_value
         out[k] = to_uint8(canvas)
+        if np.isfinite(lim):
+            w = limit_change(out[k], canvas, out[k - 1] if k else frames[start], lim)
+            if w < 1.0:
+                limited.append(w)
         moments[k] = np.unique(labels[:, now + 1]).size
         if on_progress:
             on_progress(k + 1, n_new)
@@ -665,6 +730,9 @@ def synthesize_coherent(
         "moments_per_frame": float(np.median(moments)) if n_new else 0.0,
         # the most often a patch showed one moment, over the even share n_new / (moments it could show)
         "most_shown": round(float(cover.max()) * n_valid / n_new, 3) if n_new else 0.0,
+        # frames whose change was brought under the limit, and the least weight of the new frame among them
+        "limited_frames": len(limited),
+        "limited_weight_min": round(min(limited), 4) if limited else 1.0,
         "settings": settings,
         "prepare_seconds": round(t_prep, 3),
         "seconds": round(time.perf_counter() - t0, 3),

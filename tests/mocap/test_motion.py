@@ -113,6 +113,10 @@ def test_round_trip_random_smooth(skel07, seed, t, turn, bone_amp, tilt):
     x[:, 6:] = _smooth(rng, t, c - 6, bone_amp)  # large amplitudes cross ±180
     x[:, 3:] = wrap_degrees(x[:, 3:])  # as a file would hold them
     x[:, 6 + 3] = 7.5  # an exactly constant channel, carried
+    # channels that barely move (a slow sinusoid over 2 frames) are carried, kept only to constant_tol:
+    # every other bone channel must move well above it for the 1e-9 round trip to be the claim
+    sd = x[:, 6:].std(axis=0)
+    assume(np.all((sd == 0) | (sd > 1e-4)))
     # stay away from gimbal lock of the root Euler triple and of the heading split
     _, rot = root_transform(skel07, x)
     assume(np.min(np.abs(np.cos(np.deg2rad(x[:, 4])))) > 1e-3)

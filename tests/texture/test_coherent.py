@@ -7,7 +7,7 @@ import pytest
 
 from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
-from chaosynth.texture.coherent import CoherentParams, synthesize_coherent
+from chaosynth.texture.coherent import CoherentParams, limit_change, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
 from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines, min_cut, smooth_cut
 
@@ -83,6 +83,9 @@ def test_random_noise_video_is_not_replayed():
         dict(w_cover=-0.5),
         dict(cover_radius=-1),
         dict(cover_track=1),
+        dict(change_limit=0),
+        dict(change_limit=101.0),
+        dict(change_limit=True),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -209,7 +212,7 @@ def test_a_change_of_moment_fades_where_a_cut_would_jump():
     from chaosynth.metrics import frame_jumps
 
     clip = _drifting_field()
-    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0)  # no junction: the fades alone
+    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, change_limit=None)  # the fades alone
     cut, _ = synthesize_coherent(clip, 80, params=CoherentParams(fade=0, **one))
     faded, stats = synthesize_coherent(clip, 80, params=CoherentParams(**one))
     assert stats["switch_rate"] > 0.05  # the single track has to leave the clip's end again and again
@@ -291,3 +294,30 @@ def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
     jn = junction(clip, 23, 3, 3, min_keep=np.inf)
     assert np.all(jn.weights == 0) and len(jn.targets) == 6
     assert np.any(junction(clip, 23, 3, 3).weights > 0)
+
+
+def test_limit_change_dissolves_a_frame_just_under_the_limit():
+    rng = np.random.default_rng(5)
+    prev = rng.integers(60, 120, size=(24, 24, 3)).astype(np.uint8)
+    exact = prev.astype(np.float32) + 40.0  # a change of 40 levels everywhere
+    frame = np.rint(exact).astype(np.uint8)
+    w = limit_change(frame, exact, prev, 10.0)
+    change = np.abs(frame.astype(float) - prev).mean()
+    assert 9.5 <= change <= 10.0 and 0.24 <= w <= 0.25  # prev + w * 40, rounded
+    # at or under the limit: untouched
+    same = np.rint(exact).astype(np.uint8)
+    assert limit_change(same, exact, prev, 40.0) == 1.0 and np.array_equal(same, np.rint(exact).astype(np.uint8))
+
+
+def test_no_output_frame_changes_more_than_the_source_allows():
+    """Cuts of a whole-frame patch between distant moments jump; the limit dissolves them under the source's 99th percentile."""
+    from chaosynth.metrics import frame_jumps
+
+    clip = _drifting_field()
+    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, fade=0)
+    limit = float(np.percentile(frame_jumps(clip), 99))
+    free, _ = synthesize_coherent(clip, 80, params=CoherentParams(change_limit=None, **one))
+    held, stats = synthesize_coherent(clip, 80, params=CoherentParams(**one))
+    assert frame_jumps(np.concatenate([clip[-1:], free])).max() > 1.5 * limit  # the cuts jump
+    assert frame_jumps(np.concatenate([clip[-1:], held])).max() <= limit
+    assert stats["limited_frames"] >= 1 and 0 < stats["limited_weight_min"] < 1
