@@ -167,19 +167,38 @@ def default_overlap(patch: int) -> int:
     return max(1, int(round(0.375 * patch))) if patch > 2 else 0
 
 
+def frame_fraction(side: int) -> float:
+    """Least patch size as a fraction of the frame's shorter side: 1/5 up to 128 px, 1/4 from 288 px.
+
+    Linear in between.  Measured at 2x, seed 0 (BENCHMARKS.md, "Patch size
+    on full frames"): on the full DynTex flag (352x288) 58-px patches
+    (a fifth) left its flying end ghosted in most frames, the double
+    exposures of patches fading between moments where the end lies at
+    different places; 72 px (a fourth) keep it sharp in most frames (96 px in
+    all, but the full boiling water then becomes a replay: 62% of its frames
+    near-copies, 16% at 72 px).  On the 128x128 crops a fourth is worse over
+    seeds 0-2: boiling-water drift 0.24-0.30 -> 0.30-0.39 (fewer patches, so
+    fewer independent moments in a frame), flag-crop seam 1.13-1.19 ->
+    1.17-1.23.
+    """
+    return 0.2 + 0.05 * float(np.clip((side - 128) / 160.0, 0.0, 1.0))
+
+
 def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     """Patch size and overlap from the content.
 
     ``patch = max(1.5 x`` the geometric mean of the two correlation lengths,
-    a fifth of the frame's shorter side``)``, within :data:`PATCH_RANGE`;
-    overlap :func:`default_overlap`.  The correlation length alone sees only the
-    ripples of a whole object: on the full DynTex flag (352x288) it gives
-    24 px, and patches that small shred the flag's flying end into moments
-    that do not fit together; 58 px keep it whole (seam score 3.9 -> 2.3).
+    :func:`frame_fraction` of the frame's shorter side``)``, within
+    :data:`PATCH_RANGE`; overlap :func:`default_overlap`.  The correlation
+    length alone sees only the ripples of a whole object: on the full DynTex
+    flag (352x288) it gives 24 px, and patches that small shred the flag's
+    flying end into moments that do not fit together (seam score 3.9; 2.3 at
+    58 px, a fifth of the frame; sharp at 72 px, a fourth).
     """
     ly, lx = correlation_length(frames)
     h, w = frames.shape[1], frames.shape[2]
-    size = int(round(max(1.5 * np.sqrt(ly * lx), min(h, w) / 5.0)))
+    side = min(h, w)
+    size = int(round(max(1.5 * np.sqrt(ly * lx), frame_fraction(side) * side)))
     size = int(np.clip(size, *PATCH_RANGE))
     size = max(2, min(size, max(h, w)))
     return size, default_overlap(size)
