@@ -212,17 +212,18 @@ class CoherentParams:
         end, in the corner of two overlaps, a short straight edge between
         two moments stayed (HD flame crop).
     change_limit : float or None
-        No output frame changes from the one before it (mean absolute
+        No output frame should change from the one before it (mean absolute
         difference, :func:`chaosynth.metrics.frame_jumps`) by more than this
-        percentile of the source's own frame changes: a frame above it
-        becomes a one-frame dissolve from the frame before
-        (:func:`limit_change`).  The frame-change budget (``w_jump``) keeps
-        most frames under it by its choices; what it lets through is small
-        (seed 0, 3x: goldenlines 7 frames, the largest 23% above the source's
-        99th percentile; flame 320x180 10 frames, 12%; the full flag 2,
-        5%), and each was a visible pop of many patches changing at once
-        (BENCHMARKS.md: the new frame keeps a weight of 0.81 at the least).
-        ``None``: no limit.
+        percentile of the source's own frame changes.  The frame-change
+        budget (``w_jump``) keeps most frames under it by its choices; a frame
+        it lets through is chosen again with the budget :data:`RETRY_JUMP`
+        times stiffer, and if it is still above, it becomes a one-frame
+        dissolve from the frame before (:func:`limit_change`, the new frame's
+        weight at least 0.5) — except where blending two of the clip's
+        moments leaves its palette (flames, as for ``fade``): a dissolve of
+        two flame moments showed as a grey haze (flame 320x180, weight 0.76).
+        Measured at 3x, seed 0 (BENCHMARKS.md): frames above the source's
+        99th percentile 25 over 5 clips -> 0.  ``None``: no limit.
     """
 
     patch: int | None = None
@@ -321,14 +322,32 @@ class CoherentParams:
                 raise ParameterError(f"{name}: expected an integer >= 0, got {v!r}")
 
 
-def limit_change(frame: np.ndarray, exact: np.ndarray, prev: np.ndarray, limit: float) -> float:
+#: the frame-change budget's weight, as a multiple of ``w_jump``, each time a frame above the change
+#: limit is chosen again (flame 320x180, 2x, seeds 0 and 1: frames above the source's 99th
+#: percentile 7 and 14 -> 3 and 1).  Not a second try at 100x (0 and 1): like ``w_jump`` 100 it
+#: pushes a travelling wave onto wrong phases (a frame 1043 mean squared levels from every phase)
+RETRY_JUMP = (10.0,)
+
+
+def _change(a: np.ndarray, b: np.ndarray) -> float:
+    """Mean absolute difference of two uint8 frames (:func:`chaosynth.metrics.frame_jumps`'s measure)."""
+    d = np.abs(a.astype(np.float32) - b)
+    return float(d.sum(dtype=np.float64) / d.size)
+
+
+def limit_change(frame: np.ndarray, exact: np.ndarray, prev: np.ndarray, limit: float, *, least: float = 0.5) -> float:
     """Bring ``frame``'s change from ``prev`` to at most ``limit``, in place; returns the new frame's weight.
 
     The change is :func:`chaosynth.metrics.frame_jumps`'s (mean absolute
     difference over pixels and channels).  Above ``limit`` the frame becomes
     ``prev + w * (exact - prev)`` (``exact``: the frame before rounding), a
     one-frame dissolve with the weight ``w < 1`` that just meets the limit
-    after rounding; at or below it nothing changes and 1.0 is returned.
+    after rounding, but never below ``least``: on a clip whose frames barely
+    change (a field sliding a pixel a frame), every change of moment is far
+    above its largest step, and unbounded dissolves would hold the output
+    nearly still (weights down to 0.24 in 77 of 80 frames); an even dissolve
+    is as much as a fade shows.  At or below the limit nothing changes and 1.0
+    is returned.
 
     Parameters
     ----------
@@ -338,23 +357,19 @@ def limit_change(frame: np.ndarray, exact: np.ndarray, prev: np.ndarray, limit: 
     prev : np.ndarray [shape=(H, W, C)] uint8
         The frame before it.
     limit : float
+    least : float
+        The least weight of the new frame.
     """
-    p32 = prev.astype(np.float32)
-    d = np.abs(frame.astype(np.float32) - p32)
-    change = float(d.sum(dtype=np.float64) / d.size)
-    if change <= limit:
+    if _change(frame, prev) <= limit:
         return 1.0
+    p32 = prev.astype(np.float32)
     step = exact - p32
     full = float(np.abs(step).sum(dtype=np.float64) / step.size)
-    w = min(1.0, limit / max(full, 1e-12))
-    for _ in range(8):  # rounding can put the mean a little above the limit: step the weight down
+    w = max(least, min(1.0, limit / max(full, 1e-12)))
+    cand = to_uint8(p32 + w * step)
+    while w > least and _change(cand, prev) > limit:  # rounding can leave the mean a little above the limit
+        w = max(least, w * 0.995)
         cand = to_uint8(p32 + w * step)
-        d = np.abs(cand.astype(np.float32) - p32)
-        if float(d.sum(dtype=np.float64) / d.size) <= limit:
-            break
-        w *= 0.995
-    else:
-        cand, w = prev.copy(), 0.0
     frame[...] = cand
     return float(w)
 
@@ -514,6 +529,8 @@ def synthesize_coherent(
     # the largest frame change allowed (the source's change_limit percentile); limited: frames brought under it
     lim = float(np.percentile(sj, p.change_limit)) if p.change_limit is not None else np.inf
     limited: list[float] = []
+    retry = np.isfinite(lim) and p.w_jump > 0
+    retried = 0
     if budget:
         jump_typ = float(np.median(sj))
         cap = jump_typ + p.jump_cap * (float(np.percentile(sj, 99)) - jump_typ)
@@ -550,11 +567,6 @@ def synthesize_coherent(
             boxes = boxes_at(_bounce(k + pad // 2, pad), _bounce(k, pad))
         else:
             boxes = home
-        rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
-        canvas = np.zeros((H, W, C), np.float32)
-        soft = np.zeros((H, W, C), np.float32)
-        soft_w = np.zeros((H, W, 1), np.float32)
-        placed = np.zeros((H, W), bool)
         # pixels each patch adds to the frame (its box less what earlier patches cover)
         areas = np.array([max(0, y1 - y0) * max(0, x1 - x0) for (y0, y1, x0, x1) in boxes], np.float64)
         areas *= (H * W) / max(1.0, areas.sum())
@@ -584,133 +596,156 @@ def synthesize_coherent(
             next_all = full[np.argpartition(dq_all[:, :n_sel], kk - 1, axis=1)[:, :kk]] + 1
         else:
             next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
-        for i, (y0, y1, x0, x1) in enumerate(boxes):
-            hist = labels[i]
-            prev = int(hist[now])
-            if y1 <= y0 or x1 <= x0:  # shifted off the frame: keep its track going
-                labels[i, now + 1] = prev + 1 if prev + 1 <= T - 1 else prev
-                continue
-            Di = D[i]
-            dq = dq_all[i]
-            cands = set(next_all[i].tolist())
-            if prev + 1 <= last_run:
-                cands.add(prev + 1)
-            for q in (left_of[i], top_of[i]):
-                if q >= 0:
-                    cands.add(int(labels[q, now + 1]))
-            # no stalls and no short loops: a patch never steps back by less than min_back frames
-            forward = [c for c in cands if c > prev or c < prev - min_back]
-            cand = np.array(sorted(forward or cands), np.int64)
-            before = cand - 1
-            trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
-            cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
-            region = placed[y0:y1, x0:x1]
-            g2 = None  # the candidates on every other pixel, float32 (the mismatch and the budget share it)
-            if region.any():
-                # the overlap's mismatch, on every other pixel (4x cheaper, the same choice in practice)
-                sub = region[::2, ::2]
-                if not sub.any():
-                    sub = region
-                    old = canvas[y0:y1, x0:x1][sub]
-                    cpx = src[cand, y0:y1, x0:x1][:, sub].astype(np.float32)
-                else:
-                    old = canvas[y0:y1:2, x0:x1:2][sub]
-                    g2 = src[cand, y0:y1:2, x0:x1:2].astype(np.float32)
-                    cpx = g2[:, sub]
-                mis = _row_mean((cpx - old[None]) ** 2)
-                cost += p.w_seam * mis / pix_step
-            if k < n_fc and p.w_junction > 0:  # agree with the forecast the output is handed over from
-                mis = forecast_mismatch(src, cand, (y0, y1, x0, x1), jn.forecast[k])
-                cost += p.w_junction * jn.weights[k] * mis / pix_step
-            if p.w_share > 0 and i > 0:
-                # share of the frame's area already showing (nearly) this moment, this patch included
-                near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
-                share = (near + areas[i]) / (H * W)
-                cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
-                cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
+        change0 = change if use_budget else 0.0
+        w_jump = p.w_jump
+        for attempt in range(1 + len(RETRY_JUMP)):  # a frame that changes too much is chosen again, stiffer
+            rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
+            canvas = np.zeros((H, W, C), np.float32)
+            soft = np.zeros((H, W, C), np.float32)
+            soft_w = np.zeros((H, W, 1), np.float32)
+            placed = np.zeros((H, W), bool)
             if use_budget:
-                ys_, xs_ = slice(y0, y1, sub_step), slice(x0, x1, sub_step)
-                cp = g2.copy() if (g2 is not None and sub_step == 2) else src[cand, ys_, xs_].astype(np.float32)
-                sw_c = cand != prev + 1
-                if fade_left[i] > 0:
+                change = change0
+            undo: list[tuple[int, int]] = []
+            saved = (fade_from.copy(), fade_left.copy(), switches)
+            for i, (y0, y1, x0, x1) in enumerate(boxes):
+                hist = labels[i]
+                prev = int(hist[now])
+                if y1 <= y0 or x1 <= x0:  # shifted off the frame: keep its track going
+                    labels[i, now + 1] = prev + 1 if prev + 1 <= T - 1 else prev
+                    continue
+                Di = D[i]
+                dq = dq_all[i]
+                cands = set(next_all[i].tolist())
+                if prev + 1 <= last_run:
+                    cands.add(prev + 1)
+                for q in (left_of[i], top_of[i]):
+                    if q >= 0:
+                        cands.add(int(labels[q, now + 1]))
+                # no stalls and no short loops: a patch never steps back by less than min_back frames
+                forward = [c for c in cands if c > prev or c < prev - min_back]
+                cand = np.array(sorted(forward or cands), np.int64)
+                before = cand - 1
+                trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
+                cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
+                region = placed[y0:y1, x0:x1]
+                g2 = None  # the candidates on every other pixel, float32 (the mismatch and the budget share it)
+                if region.any():
+                    # the overlap's mismatch, on every other pixel (4x cheaper, the same choice in practice)
+                    sub = region[::2, ::2]
+                    if not sub.any():
+                        sub = region
+                        old = canvas[y0:y1, x0:x1][sub]
+                        cpx = src[cand, y0:y1, x0:x1][:, sub].astype(np.float32)
+                    else:
+                        old = canvas[y0:y1:2, x0:x1:2][sub]
+                        g2 = src[cand, y0:y1:2, x0:x1:2].astype(np.float32)
+                        cpx = g2[:, sub]
+                    mis = _row_mean((cpx - old[None]) ** 2)
+                    cost += p.w_seam * mis / pix_step
+                if k < n_fc and p.w_junction > 0:  # agree with the forecast the output is handed over from
+                    mis = forecast_mismatch(src, cand, (y0, y1, x0, x1), jn.forecast[k])
+                    cost += p.w_junction * jn.weights[k] * mis / pix_step
+                if p.w_share > 0 and i > 0:
+                    # share of the frame's area already showing (nearly) this moment, this patch included
+                    near = (np.abs(labels[:i, now + 1][None, :] - cand[:, None]) <= 1) @ areas[:i]
+                    share = (near + areas[i]) / (H * W)
+                    cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
+                    cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
+                if use_budget:
+                    ys_, xs_ = slice(y0, y1, sub_step), slice(x0, x1, sub_step)
+                    cp = g2.copy() if (g2 is not None and sub_step == 2) else src[cand, ys_, xs_].astype(np.float32)
+                    sw_c = cand != prev + 1
+                    if fade_left[i] > 0:
+                        a = fade_left[i] / (fade + 1.0)
+                        cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
+                    can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
+                    d_c = _row_mean(np.abs(cp - prev_out[ys_, xs_]))
+                    est = change + areas[i] / (H * W) * (d_c - base_d[i])
+                    fade_c = np.zeros(cand.size, bool)
+                    if can_fade:
+                        a = fade / (fade + 1.0)
+                        cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
+                        d_f = _row_mean(np.abs(cf - prev_out[ys_, xs_]))
+                        est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
+                        # fade only where a cut would take the frame's change over the cap (or always)
+                        need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
+                        fade_c[sw_c] = need
+                        d_c[sw_c] = np.where(need, d_f, d_c[sw_c])
+                        est[sw_c] = np.where(need, est_f, est[sw_c])
+                    cost += w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
+                if p.w_cover > 0:
+                    # how much more often than its share this patch has shown the candidate's moments
+                    win = cover_win[i, cand] / (2 * r_cov + 1)
+                    own = cover[i, np.minimum(cand, T)] if p.cover_track else 0.0
+                    win = np.where(cand == prev + 1, own, win)  # its own track: that moment
+                    cost += p.w_cover * np.maximum(0.0, win - (k + 1) / n_valid)
+                if p.temperature > 0:
+                    cost -= p.temperature * rng.gumbel(size=cost.size)
+                ci = int(np.argmin(cost))
+                c = int(cand[ci])  # ties: the earliest moment
+                if use_budget:
+                    change += areas[i] / (H * W) * (float(d_c[ci]) - base_d[i])
+                    do_fade = bool(fade_c[ci])
+                else:
+                    do_fade = True
+                labels[i, now + 1] = c
+                undo.append((i, c))
+                cover[i, c] += 1
+                cover_win[i, max(0, c - r_cov) : c + r_cov + 1] += 1
+                if c != prev + 1:
+                    switches += 1
+                    # cross-fade from the old track while it still runs; an old track at the
+                    # clip's end has no next frame, so that switch (e.g. at the junction) is a cut
+                    if do_fade and fade > 0 and prev + fade <= T - 1:
+                        fade_from[i], fade_left[i] = prev + 1, fade
+                    else:
+                        fade_left[i] = 0
+                else:
+                    fade_from[i] += 1
+                piece = src[c, y0:y1, x0:x1].astype(np.float32)
+                if fade_left[i] > 0:  # the old track, still running (held at the clip's last frame)
                     a = fade_left[i] / (fade + 1.0)
-                    cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
-                can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
-                d_c = _row_mean(np.abs(cp - prev_out[ys_, xs_]))
-                est = change + areas[i] / (H * W) * (d_c - base_d[i])
-                fade_c = np.zeros(cand.size, bool)
-                if can_fade:
-                    a = fade / (fade + 1.0)
-                    cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
-                    d_f = _row_mean(np.abs(cf - prev_out[ys_, xs_]))
-                    est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
-                    # fade only where a cut would take the frame's change over the cap (or always)
-                    need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
-                    fade_c[sw_c] = need
-                    d_c[sw_c] = np.where(need, d_f, d_c[sw_c])
-                    est[sw_c] = np.where(need, est_f, est[sw_c])
-                cost += p.w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
-            if p.w_cover > 0:
-                # how much more often than its share this patch has shown the candidate's moments
-                win = cover_win[i, cand] / (2 * r_cov + 1)
-                own = cover[i, np.minimum(cand, T)] if p.cover_track else 0.0
-                win = np.where(cand == prev + 1, own, win)  # its own track: that moment
-                cost += p.w_cover * np.maximum(0.0, win - (k + 1) / n_valid)
-            if p.temperature > 0:
-                cost -= p.temperature * rng.gumbel(size=cost.size)
-            ci = int(np.argmin(cost))
-            c = int(cand[ci])  # ties: the earliest moment
-            if use_budget:
-                change += areas[i] / (H * W) * (float(d_c[ci]) - base_d[i])
-                do_fade = bool(fade_c[ci])
-            else:
-                do_fade = True
-            labels[i, now + 1] = c
-            cover[i, c] += 1
-            cover_win[i, max(0, c - r_cov) : c + r_cov + 1] += 1
-            if c != prev + 1:
-                switches += 1
-                # cross-fade from the old track while it still runs; an old track at the
-                # clip's end has no next frame, so that switch (e.g. at the junction) is a cut
-                if do_fade and fade > 0 and prev + fade <= T - 1:
-                    fade_from[i], fade_left[i] = prev + 1, fade
-                else:
-                    fade_left[i] = 0
-            else:
-                fade_from[i] += 1
-            piece = src[c, y0:y1, x0:x1].astype(np.float32)
-            if fade_left[i] > 0:  # the old track, still running (held at the clip's last frame)
-                a = fade_left[i] / (fade + 1.0)
-                piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
-                fade_left[i] -= 1
-            alpha = cut_mask(
-                piece,
-                canvas[y0:y1, x0:x1],
-                region,
-                soften=soft_sigma,
-                exact=p.exact_cuts,
-                feather_err=feather * pix_step,
-            )[..., None]
-            canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
-            placed[y0:y1, x0:x1] = True
-            key = (y1 - y0, x1 - x0)
-            if key not in ramps:
-                ramps[key] = feather_weights(key[0], key[1], overlap)
-            soft[y0:y1, x0:x1] += ramps[key] * piece
-            soft_w[y0:y1, x0:x1] += ramps[key]
-        feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
-        if p.mend and feathered is not None:  # straight steps left at the patches' far ends
-            shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
-            mend_lines(canvas, feathered, [x for b in shown for x in b[2:]], [y for b in shown for y in b[:2]])
-        if p.lowpass > 0 and feathered is not None:
-            diff = feathered - canvas
-            canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
-        if k < n_fc:
-            canvas = jn.blend(k, canvas)
-        if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
-            canvas[still] = still_value
-        out[k] = to_uint8(canvas)
-        if np.isfinite(lim):
+                    piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
+                    fade_left[i] -= 1
+                alpha = cut_mask(
+                    piece,
+                    canvas[y0:y1, x0:x1],
+                    region,
+                    soften=soft_sigma,
+                    exact=p.exact_cuts,
+                    feather_err=feather * pix_step,
+                )[..., None]
+                canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
+                placed[y0:y1, x0:x1] = True
+                key = (y1 - y0, x1 - x0)
+                if key not in ramps:
+                    ramps[key] = feather_weights(key[0], key[1], overlap)
+                soft[y0:y1, x0:x1] += ramps[key] * piece
+                soft_w[y0:y1, x0:x1] += ramps[key]
+            feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
+            if p.mend and feathered is not None:  # straight steps left at the patches' far ends
+                shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
+                mend_lines(canvas, feathered, [x for b in shown for x in b[2:]], [y for b in shown for y in b[:2]])
+            if p.lowpass > 0 and feathered is not None:
+                diff = feathered - canvas
+                canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
+            if k < n_fc:
+                canvas = jn.blend(k, canvas)
+            if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
+                canvas[still] = still_value
+            frame = to_uint8(canvas)
+            if attempt < len(RETRY_JUMP) and use_budget and retry and _change(frame, out[k - 1]) > lim:
+                for i, c in undo:  # the frame's choices are taken back
+                    cover[i, c] -= 1
+                    cover_win[i, max(0, c - r_cov) : c + r_cov + 1] -= 1
+                fade_from, fade_left, switches = saved
+                w_jump = p.w_jump * RETRY_JUMP[attempt]
+                retried += attempt == 0
+                continue
+            break
+        out[k] = frame
+        if np.isfinite(lim) and on_palette:  # a dissolve of two flame moments leaves the palette
             w = limit_change(out[k], canvas, out[k - 1] if k else frames[start], lim)
             if w < 1.0:
                 limited.append(w)
@@ -731,6 +766,7 @@ def synthesize_coherent(
         # the most often a patch showed one moment, over the even share n_new / (moments it could show)
         "most_shown": round(float(cover.max()) * n_valid / n_new, 3) if n_new else 0.0,
         # frames whose change was brought under the limit, and the least weight of the new frame among them
+        "retried_frames": retried,
         "limited_frames": len(limited),
         "limited_weight_min": round(min(limited), 4) if limited else 1.0,
         "settings": settings,

@@ -301,23 +301,46 @@ def test_limit_change_dissolves_a_frame_just_under_the_limit():
     prev = rng.integers(60, 120, size=(24, 24, 3)).astype(np.uint8)
     exact = prev.astype(np.float32) + 40.0  # a change of 40 levels everywhere
     frame = np.rint(exact).astype(np.uint8)
-    w = limit_change(frame, exact, prev, 10.0)
+    w = limit_change(frame, exact, prev, 30.0)
     change = np.abs(frame.astype(float) - prev).mean()
-    assert 9.5 <= change <= 10.0 and 0.24 <= w <= 0.25  # prev + w * 40, rounded
+    assert 29.5 <= change <= 30.0 and 0.74 <= w <= 0.75  # prev + w * 40, rounded
+    # never below the least weight: a change of 40 against a limit of 10 becomes 20, not 10
+    frame = np.rint(exact).astype(np.uint8)
+    assert limit_change(frame, exact, prev, 10.0) == 0.5
+    assert np.abs(frame.astype(float) - prev).mean() == 20.0
     # at or under the limit: untouched
     same = np.rint(exact).astype(np.uint8)
     assert limit_change(same, exact, prev, 40.0) == 1.0 and np.array_equal(same, np.rint(exact).astype(np.uint8))
 
 
+def _stepped_field(t=60, size=32, seed=4):
+    """Smooth noise sliding 3 px a frame: every step alike, a change of moment up to 1.4 times one."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    field = cv2.GaussianBlur(rng.normal(size=(size, size + 3 * t)).astype(np.float32), (0, 0), 3)
+    field = (field - field.min()) / (field.max() - field.min()) * 200 + 28
+    return np.stack([field[:, 3 * k : 3 * k + size] for k in range(t)]).astype(np.uint8)[..., None]
+
+
 def test_no_output_frame_changes_more_than_the_source_allows():
-    """Cuts of a whole-frame patch between distant moments jump; the limit dissolves them under the source's 99th percentile."""
+    """A whole-frame patch cut between moments jumps; chosen again or dissolved, no frame changes more than the source's 99th percentile."""
     from chaosynth.metrics import frame_jumps
 
-    clip = _drifting_field()
+    clip = _stepped_field()
     one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, fade=0)
     limit = float(np.percentile(frame_jumps(clip), 99))
-    free, _ = synthesize_coherent(clip, 80, params=CoherentParams(change_limit=None, **one))
-    held, stats = synthesize_coherent(clip, 80, params=CoherentParams(**one))
-    assert frame_jumps(np.concatenate([clip[-1:], free])).max() > 1.5 * limit  # the cuts jump
-    assert frame_jumps(np.concatenate([clip[-1:], held])).max() <= limit
-    assert stats["limited_frames"] >= 1 and 0 < stats["limited_weight_min"] < 1
+    free, _ = synthesize_coherent(clip, 120, params=CoherentParams(change_limit=None, **one))
+    held, stats = synthesize_coherent(clip, 120, params=CoherentParams(**one))
+    j_free = frame_jumps(np.concatenate([clip[-1:], free]))
+    j_held = frame_jumps(np.concatenate([clip[-1:], held]))
+    assert (j_free > limit).sum() >= 3  # the cuts jump: measured 6, up to 1.40 times the limit
+    assert j_held.max() <= limit
+    assert stats["retried_frames"] >= 1 and stats["limited_frames"] >= 1 and stats["limited_weight_min"] >= 0.5
+
+
+def test_a_clip_that_barely_changes_is_not_dissolved_into_stillness():
+    clip = _drifting_field()  # one pixel a frame: any change of moment is several of its steps
+    _, stats = synthesize_coherent(clip, 80, params=CoherentParams(patch=32, overlap=0, jitter=False, fade=0))
+    # the dissolves were needed (down to 0.22 without a least weight) and stop at an even one
+    assert stats["limited_frames"] >= 5 and stats["limited_weight_min"] == 0.5
