@@ -303,6 +303,7 @@ def main(argv=None) -> int:
                                 "lag",
                                 "dim",
                                 "switch_rate",
+                                "retried_frames",
                                 "limited_frames",
                                 "limited_weight_min",
                             )

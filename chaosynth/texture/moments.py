@@ -14,7 +14,8 @@ it needs from the source is computed here once:
   set how much of a patch's history a transition must match;
 * :func:`correlation_length` / :func:`auto_patch` — the patch size from the
   content: a patch should hold a few spatial correlation lengths of the
-  motion and at least a fifth of the frame, so that one moment's patch is a
+  motion and at least a fifth to a fourth of the frame
+  (:func:`frame_fraction`), so that one moment's patch is a
   recognisable piece of the texture (correlation lengths measured: 54x29 px
   on the HD flame crop, 7x5 px on fire5, 6x23 px on the flag crop);
 * :func:`blend_off_palette` — whether two moments may be cross-faded without

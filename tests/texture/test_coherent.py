@@ -178,6 +178,17 @@ def test_block_mean_and_correlation_length():
     )
 
 
+def test_fine_noise_gets_a_fifth_of_a_small_frame_and_a_fourth_of_a_full_one():
+    from chaosynth.texture.moments import frame_fraction
+
+    assert frame_fraction(64) == frame_fraction(128) == 0.2 and frame_fraction(288) == frame_fraction(720) == 0.25
+    assert 0.2 < frame_fraction(208) < 0.25
+    rng = np.random.default_rng(2)
+    for h, w, size in ((128, 128, 26), (288, 352, 72)):  # 1-px noise: the frame sets the size, not the content
+        noise = rng.integers(0, 256, size=(6, h, w, 1)).astype(np.uint8)
+        assert auto_patch(noise) == (size, round(0.375 * size))
+
+
 def test_smooth_cut_finds_a_straight_cheap_column():
     err = np.ones((20, 9))
     err[:, 6] = 0.0
