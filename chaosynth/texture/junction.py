@@ -373,27 +373,38 @@ def gradient_targets(frames: np.ndarray, start: int, n: int, reach: int = REACH)
     return (last + (ref - last) * np.minimum(1.0, np.arange(1, n + 1) / float(reach))).astype(np.float64)
 
 
-def match_gradient(frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14) -> np.ndarray:
+def match_gradient(
+    frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14, widen: int = 2
+) -> np.ndarray:
     """``frame`` with its detail (frame - Gaussian blur) scaled so that its gradient is ``target``.
 
     The scale is found by bisection in [-1, 8] (-1: the blurred frame); the
     result is clipped to 0..255.  A forecast is a conditional mean: it loses
     the detail nobody can predict (grain of a 64x64 waterfall's first forecast
     frame 0.58), and a blend of two moments loses some more; this restores
-    the detail the frame has, at the strength the texture has.
+    the detail the frame has, at the strength the texture has.  Where even the
+    blurred frame is sharper than ``target``, the blur is widened (sigma
+    doubled, up to ``widen`` times): a junction frame of sharp moments on the
+    HD flame crop kept 1.21x the clip's mean gradient at sigma 1 (the
+    source's own frames range 0.67-1.34x, 5th-95th percentile).
     """
     import cv2
 
     f = frame.astype(np.float32, copy=False)
     if target <= 0:
         return f
-    blur = cv2.GaussianBlur(f, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(f.shape)
-    d = f - blur
-    lo, hi = -1.0, 8.0
-    for _ in range(iters):
-        m = 0.5 * (lo + hi)
-        if gradient(np.clip(f + m * d, 0.0, 255.0)) < target:
-            lo = m
-        else:
-            hi = m
+    s = float(sigma)
+    for attempt in range(int(widen) + 1):
+        blur = cv2.GaussianBlur(f, (0, 0), s, borderType=cv2.BORDER_REPLICATE).reshape(f.shape)
+        d = f - blur
+        lo, hi = -1.0, 8.0
+        for _ in range(iters):
+            m = 0.5 * (lo + hi)
+            if gradient(np.clip(f + m * d, 0.0, 255.0)) < target:
+                lo = m
+            else:
+                hi = m
+        if lo > -1.0 or attempt == int(widen):  # reached within this blur (or no wider one is left)
+            break
+        s *= 2.0
     return np.clip(f + 0.5 * (lo + hi) * d, 0.0, 255.0)

@@ -80,6 +80,11 @@ def test_match_gradient_reaches_the_target():
     assert abs(gradient(out) - target) < 0.01 * target
     # a lower target softens
     assert abs(gradient(match_gradient(sharp, 0.8 * gradient(sharp))) - 0.8 * gradient(sharp)) < 0.01 * gradient(sharp)
+    # below what a 1-px blur reaches, the blur widens (sigma 2, 4) until the target is met
+    blurred = gradient(cv2.GaussianBlur(sharp, (0, 0), 1.0).reshape(sharp.shape))
+    low = 0.8 * blurred
+    assert abs(gradient(match_gradient(sharp, low)) - low) < 0.01 * low
+    assert gradient(match_gradient(sharp, low, widen=0)) > 0.99 * blurred  # without widening it stops at the blur
 
 
 def test_junction_schedule():
