@@ -327,6 +327,11 @@ class CoherentParams:
 #: percentile 7 and 14 -> 3 and 1).  Not a second try at 100x (0 and 1): like ``w_jump`` 100 it
 #: pushes a travelling wave onto wrong phases (a frame 1043 mean squared levels from every phase)
 RETRY_JUMP = (10.0,)
+#: a further try where no dissolve may follow (blends leave the palette: flames).  Flame 320x180 at 3x,
+#: seed 0: frames above the 99th percentile 3 with one try at 10x; with this one, seeds 0-2: 0 / 1 / 0 on
+#: it and on the flame crop, the ones left at the junction's first frame; with the budget on that frame
+#: too, 0 / 0 / 0 on both
+RETRY_JUMP_NO_DISSOLVE = (100.0,)
 
 
 def _change(a: np.ndarray, b: np.ndarray) -> float:
@@ -530,6 +535,8 @@ def synthesize_coherent(
     lim = float(np.percentile(sj, p.change_limit)) if p.change_limit is not None else np.inf
     limited: list[float] = []
     retry = np.isfinite(lim) and p.w_jump > 0
+    # where no dissolve may follow (flames), a second, stiffer try
+    retries = RETRY_JUMP if on_palette else RETRY_JUMP + RETRY_JUMP_NO_DISSOLVE
     retried = 0
     if budget:
         jump_typ = float(np.median(sj))
@@ -570,9 +577,10 @@ def synthesize_coherent(
         # pixels each patch adds to the frame (its box less what earlier patches cover)
         areas = np.array([max(0, y1 - y0) * max(0, x1 - x0) for (y0, y1, x0, x1) in boxes], np.float64)
         areas *= (H * W) / max(1.0, areas.sum())
-        use_budget = budget and k > 0
+        use_budget = budget  # the first frame's change is measured from the clip's last
+        prev_frame = out[k - 1] if k else frames[start]
         if use_budget:
-            prev_out = out[k - 1].astype(np.float32)
+            prev_out = prev_frame.astype(np.float32)
             # predicted frame change: every patch continuing its track (a patch at the clip's end at its
             # typical step); each placed patch then adds what its choice changes beyond that
             base_d = typ_step.copy()
@@ -598,7 +606,7 @@ def synthesize_coherent(
             next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
         change0 = change if use_budget else 0.0
         w_jump = p.w_jump
-        for attempt in range(1 + len(RETRY_JUMP)):  # a frame that changes too much is chosen again, stiffer
+        for attempt in range(1 + len(retries)):  # a frame that changes too much is chosen again, stiffer
             rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
             canvas = np.zeros((H, W, C), np.float32)
             soft = np.zeros((H, W, C), np.float32)
@@ -735,12 +743,12 @@ def synthesize_coherent(
             if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
                 canvas[still] = still_value
             frame = to_uint8(canvas)
-            if attempt < len(RETRY_JUMP) and use_budget and retry and _change(frame, out[k - 1]) > lim:
+            if attempt < len(retries) and use_budget and retry and _change(frame, prev_frame) > lim:
                 for i, c in undo:  # the frame's choices are taken back
                     cover[i, c] -= 1
                     cover_win[i, max(0, c - r_cov) : c + r_cov + 1] -= 1
                 fade_from, fade_left, switches = saved
-                w_jump = p.w_jump * RETRY_JUMP[attempt]
+                w_jump = p.w_jump * retries[attempt]
                 retried += attempt == 0
                 continue
             break
