@@ -31,7 +31,7 @@ Here the same ingredients choose *which source moment* each patch shows:
 4. **render** — the chosen moment's pixels, joined to the placed ones along a
    low-error cut and corrected by the low frequencies of a feathered
    composite (:mod:`chaosynth.texture.seams`); a patch that changes moment
-   cross-fades from its old track for a couple of frames where a cut would
+   cross-fades from its old track for a frame where a cut would
    take the frame's change over the cap (the other changes are cut, which
    keeps the source's grain), unless blending moments leaves the clip's
    palette (flames: there the cuts feather where no cut fits instead);
@@ -147,12 +147,17 @@ class CoherentParams:
         Frames over which a patch that changes moment cross-fades from its
         old track (still running) to the new one; 0 = cut at once.  A track
         that reaches the clip's end is cut (no frozen frame is blended in).
-        ``None``: 2, unless blending two of the clip's moments leaves its
+        ``None``: 1, unless blending two of the clip's moments leaves its
         palette (:func:`chaosynth.texture.moments.blend_off_palette` above
         0.1%: flames) — there a fade makes colours the flame never shows
         (off-palette share on the HD flame crop 0.03% -> 2.1%), while
         elsewhere it removes the frame jumps of switching patches (flag crop:
-        23 frames above the source's 99th percentile -> 0).
+        23 frames above the source's 99th percentile -> 0 with 2 frames).
+        One frame, not 2, since the change limit (``change_limit``) catches
+        the frames a shorter fade lets through: each fade is a double
+        exposure of two moments, and with 2 frames the full flag's flying
+        end showed one in most late frames (checks at 3x unchanged on every
+        clip; BENCHMARKS.md, "One-frame fades").
     w_jump, jump_cap : float
         The frame-change budget: while a frame is built, its change from the
         previous output frame (mean absolute difference, the measure of
@@ -470,7 +475,7 @@ def synthesize_coherent(
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
     # blends of two moments stay on the palette (not flames): decides the fades, feathers and junction forecast
     on_palette = blend_off_palette(frames) <= 0.001 if (p.fade is None or p.hold + p.handover) else True
-    fade = (2 if on_palette else 0) if p.fade is None else p.fade
+    fade = (1 if on_palette else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
     cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)

@@ -217,19 +217,20 @@ def _in_source(frame, clip):
     return any(np.array_equal(frame, s) for s in clip)
 
 
-def test_a_change_of_moment_fades_where_a_cut_would_jump():
+@pytest.mark.parametrize("fade, share", [(1, 0.7), (2, 0.6)])
+def test_a_change_of_moment_fades_where_a_cut_would_jump(fade, share):
     # one patch covering the frame: a change of moment replaces the whole frame by a distant one.
-    # Cut, that is a jump of several source steps; a 2-frame cross-fade spreads it over 3 frames
+    # Cut, that is a jump of several source steps; a cross-fade of n frames spreads it over n + 1
     from chaosynth.metrics import frame_jumps
 
     clip = _drifting_field()
     one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, change_limit=None)  # the fades alone
     cut, _ = synthesize_coherent(clip, 80, params=CoherentParams(fade=0, **one))
-    faded, stats = synthesize_coherent(clip, 80, params=CoherentParams(**one))
+    faded, stats = synthesize_coherent(clip, 80, params=CoherentParams(fade=fade, **one))
     assert stats["switch_rate"] > 0.05  # the single track has to leave the clip's end again and again
     j_cut = frame_jumps(np.concatenate([clip[-1:], cut]))[1:]  # after the junction
     j_fade = frame_jumps(np.concatenate([clip[-1:], faded]))[1:]
-    assert j_fade.max() < 0.6 * j_cut.max()
+    assert j_fade.max() < share * j_cut.max()  # measured 0.66 (one frame: half the jump) and 0.49
     assert sum(not _in_source(f, clip) for f in faded) > 0  # the blends are there
 
 
@@ -300,7 +301,7 @@ def test_clips_whose_blends_leave_the_palette_get_cuts_not_blends():
         True,
     )
     _, grey = synthesize_coherent(travelling_wave(t=24, size=32), 6, params=CoherentParams(patch=16, overlap=6))
-    assert (grey["settings"]["fade"], grey["settings"]["feather"], grey["settings"]["cover_track"]) == (2, 0.0, False)
+    assert (grey["settings"]["fade"], grey["settings"]["feather"], grey["settings"]["cover_track"]) == (1, 0.0, False)
     # the junction's forecast is not shown there (weights 0), its gradient targets still apply
     jn = junction(clip, 23, 3, 3, min_keep=np.inf)
     assert np.all(jn.weights == 0) and len(jn.targets) == 6
