@@ -435,7 +435,9 @@ def synthesize_coherent(
     stats : dict
         Patch size, lag and dimension used, how often patches left their
         track, the median number of source moments per frame, how unevenly
-        a patch used the clip (``most_shown``), timings.
+        a patch used the clip (``most_shown``), the frames chosen again or
+        dissolved under the change limit (``retried_frames``,
+        ``limited_frames``, ``limited_weight_min``), timings.
 
     Examples
     --------
