@@ -38,9 +38,14 @@ Here the same ingredients choose *which source moment* each patch shows:
    straight steps left at a patch's end are blended into the feathered
    composite (:func:`chaosynth.texture.seams.mend_lines`).  The grid drifts
    by a pixel a frame, back and forth over one stride, so that no cut stays
-   on one line; pixels no source moment changes are kept exactly.
+   on one line; pixels no source moment changes are kept exactly;
+5. **limit** — a frame that still changes from the one before by more than
+   the source's 99th-percentile change is chosen again with the budget
+   stiffer and, if still above it, dissolved from the frame before at no
+   less than half weight (:func:`limit_change`; not on flames).
 
-Every output pixel is a source pixel except near cuts and during fades, so
+Every output pixel is a source pixel except near cuts, during fades and in
+the rare dissolved frame, so
 the grain, palette and structure are the source's; the share terms keep the
 output from collapsing into a replay of whole frames.  Serial and
 deterministic: the same input and settings give the same bytes, whatever
