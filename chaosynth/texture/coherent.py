@@ -589,9 +589,8 @@ def synthesize_coherent(
         # pixels each patch adds to the frame (its box less what earlier patches cover)
         areas = np.array([max(0, y1 - y0) * max(0, x1 - x0) for (y0, y1, x0, x1) in boxes], np.float64)
         areas *= (H * W) / max(1.0, areas.sum())
-        use_budget = budget  # the first frame's change is measured from the clip's last
-        prev_frame = out[k - 1] if k else frames[start]
-        if use_budget:
+        prev_frame = out[k - 1] if k else frames[start]  # the first frame's change is from the clip's last
+        if budget:
             prev_out = prev_frame.astype(np.float32)
             # predicted frame change: every patch continuing its track (a patch at the clip's end at its
             # typical step); each placed patch then adds what its choice changes beyond that
@@ -616,7 +615,7 @@ def synthesize_coherent(
             next_all = full[np.argpartition(dq_all[:, :n_sel], kk - 1, axis=1)[:, :kk]] + 1
         else:
             next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
-        change0 = change if use_budget else 0.0
+        change0 = change if budget else 0.0
         w_jump = p.w_jump
         for attempt in range(1 + len(retries)):  # a frame that changes too much is chosen again, stiffer
             rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
@@ -624,7 +623,7 @@ def synthesize_coherent(
             soft = np.zeros((H, W, C), np.float32)
             soft_w = np.zeros((H, W, 1), np.float32)
             placed = np.zeros((H, W), bool)
-            if use_budget:
+            if budget:
                 change = change0
             undo: list[tuple[int, int]] = []
             saved = (fade_from.copy(), fade_left.copy(), switches)
@@ -672,7 +671,7 @@ def synthesize_coherent(
                     share = (near + areas[i]) / (H * W)
                     cost += p.w_share * np.maximum(0.0, share - p.share_cap) / (1 - p.share_cap)
                     cost += p.w_limit * np.maximum(0.0, share - p.share_limit) / (1 - p.share_limit)
-                if use_budget:
+                if budget:
                     ys_, xs_ = slice(y0, y1, sub_step), slice(x0, x1, sub_step)
                     cp = g2.copy() if (g2 is not None and sub_step == 2) else src[cand, ys_, xs_].astype(np.float32)
                     sw_c = cand != prev + 1
@@ -704,7 +703,7 @@ def synthesize_coherent(
                     cost -= p.temperature * rng.gumbel(size=cost.size)
                 ci = int(np.argmin(cost))
                 c = int(cand[ci])  # ties: the earliest moment
-                if use_budget:
+                if budget:
                     change += areas[i] / (H * W) * (float(d_c[ci]) - base_d[i])
                     do_fade = bool(fade_c[ci])
                 else:
@@ -755,7 +754,8 @@ def synthesize_coherent(
             if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)
                 canvas[still] = still_value
             frame = to_uint8(canvas)
-            if attempt < len(retries) and use_budget and retry and _change(frame, prev_frame) > lim:
+            over = bool(np.isfinite(lim)) and _change(frame, prev_frame) > lim
+            if over and retry and attempt < len(retries):
                 for i, c in undo:  # the frame's choices are taken back
                     cover[i, c] -= 1
                     cover_win[i, max(0, c - r_cov) : c + r_cov + 1] -= 1
@@ -765,8 +765,8 @@ def synthesize_coherent(
                 continue
             break
         out[k] = frame
-        if np.isfinite(lim) and on_palette:  # a dissolve of two flame moments leaves the palette
-            w = limit_change(out[k], canvas, out[k - 1] if k else frames[start], lim)
+        if over and on_palette:  # a dissolve of two flame moments leaves the palette
+            w = limit_change(out[k], canvas, prev_frame, lim)
             if w < 1.0:
                 limited.append(w)
         moments[k] = np.unique(labels[:, now + 1]).size

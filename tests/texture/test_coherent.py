@@ -203,14 +203,14 @@ def test_smooth_cut_finds_a_straight_cheap_column():
     assert m.shape == (20, 9)
 
 
-def _drifting_field(t=40, size=32, seed=3):
-    """Smooth noise sliding a pixel a frame: consecutive frames alike, distant moments unlike."""
+def _drifting_field(t=40, size=32, seed=3, step=1):
+    """Smooth noise sliding ``step`` px a frame: consecutive frames alike, distant moments unlike."""
     import cv2
 
     rng = np.random.default_rng(seed)
-    field = cv2.GaussianBlur(rng.normal(size=(size, size + t)).astype(np.float32), (0, 0), 3)
+    field = cv2.GaussianBlur(rng.normal(size=(size, size + step * t)).astype(np.float32), (0, 0), 3)
     field = (field - field.min()) / (field.max() - field.min()) * 200 + 28
-    return np.stack([field[:, k : k + size] for k in range(t)]).astype(np.uint8)[..., None]
+    return np.stack([field[:, step * k : step * k + size] for k in range(t)]).astype(np.uint8)[..., None]
 
 
 def _in_source(frame, clip):
@@ -325,21 +325,11 @@ def test_limit_change_dissolves_a_frame_just_under_the_limit():
     assert limit_change(same, exact, prev, 40.0) == 1.0 and np.array_equal(same, np.rint(exact).astype(np.uint8))
 
 
-def _stepped_field(t=60, size=32, seed=4):
-    """Smooth noise sliding 3 px a frame: every step alike, a change of moment up to 1.4 times one."""
-    import cv2
-
-    rng = np.random.default_rng(seed)
-    field = cv2.GaussianBlur(rng.normal(size=(size, size + 3 * t)).astype(np.float32), (0, 0), 3)
-    field = (field - field.min()) / (field.max() - field.min()) * 200 + 28
-    return np.stack([field[:, 3 * k : 3 * k + size] for k in range(t)]).astype(np.uint8)[..., None]
-
-
 def test_no_output_frame_changes_more_than_the_source_allows():
     """A whole-frame patch cut between moments jumps; chosen again or dissolved, no frame changes more than the source's 99th percentile."""
     from chaosynth.metrics import frame_jumps
 
-    clip = _stepped_field()
+    clip = _drifting_field(t=60, seed=4, step=3)  # every step alike, a change of moment up to 1.4 times one
     one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, fade=0)
     limit = float(np.percentile(frame_jumps(clip), 99))
     free, _ = synthesize_coherent(clip, 120, params=CoherentParams(change_limit=None, **one))
