@@ -50,7 +50,13 @@ sys.path.insert(0, str(ROOT))
 from chaosynth.contact_sheet import write_contact_sheet  # noqa: E402
 from chaosynth.io.video import read_video, write_video  # noqa: E402
 from chaosynth.jsonsafe import jsonable  # noqa: E402
-from chaosynth.metrics import appearance_report, seam_score, texture_report, windowed_mean_drift  # noqa: E402
+from chaosynth.metrics import (  # noqa: E402
+    appearance_report,
+    seam_score,
+    straight_edges,
+    texture_report,
+    windowed_mean_drift,
+)
 
 LENGTH = 3  # output length as a multiple of the input's
 DEFAULT_METHODS = ("coherent", "kernel", "video-texture")
@@ -188,17 +194,21 @@ def _f(x, spec=".2f"):
 
 
 HEADER = (
-    "| clip | method | frames | s | grain | first 5 | seam [src halves] | struct | colour % | std | drift [src] "
+    "| clip | method | frames | s | grain | first 5 | seam [src halves] | edges [src halves] | struct | colour % "
+    "| std | drift [src] "
     "| sat | jumps (>max) | copy % | checks |"
 )
 
 
-def row(label: str, method: str, shape, r: dict, seconds: float, floor: float, drift_floor: float) -> str:
+def row(
+    label: str, method: str, shape, r: dict, seconds: float, floor: float, drift_floor: float, edge_floor: float
+) -> str:
     t, h, w, c = shape
     first = " ".join(_f(x) for x in r["grain_first"])
     return (
         f"| {label} {w}x{h}{'' if c == 3 else ' grey'} | {method} | {t}->{LENGTH * t} | {seconds:.1f} "
-        f"| {_f(r['grain'])} | {first} | {_f(r['seam_score'])} [{_f(floor)}] | {_f(r['structure_ratio'])} "
+        f"| {_f(r['grain'])} | {first} | {_f(r['seam_score'])} [{_f(floor)}] "
+        f"| {_f(r['straight_edges'])} [{_f(edge_floor)}] | {_f(r['structure_ratio'])} "
         f"| {100 * r['off_palette']:.2f} | {_f(r['std_ratio_min'])}-{_f(r['std_ratio_max'])} "
         f"| {_f(r['mean_drift_max'])} [{_f(drift_floor)}] | {r['saturation_excess']:+.4f} "
         f"| {r['jump_count']} ({r['jump_count_above_max']}) | {100 * r['near_copy_fraction']:.0f} | {checks(r)} |"
@@ -245,7 +255,9 @@ def main(argv=None) -> int:
         "s = wall seconds of `chaosynth texture` (start-up, reading and writing included); grain = mean spatial "
         "gradient of the continuation / the source's, and each of the first 5 synthesized frames; seam = worst "
         "column/row of the gradient profile over the median, relative to the source [the same figure of the "
-        "source's second half against its first: the noise floor]; struct = median SSIM of a synthesized frame "
+        "source's second half against its first: the noise floor]; edges = straight, axis-aligned edge runs in "
+        "single frames (the sides of rectangular pieces) / the source's, the worse of rows and columns "
+        "(`metrics.straight_edges`; reported, no band) [the source's halves]; struct = median SSIM of a synthesized frame "
         "to its most similar source frame / the same among source frames (|dt| > 2); colour = synthesized pixels "
         "in CIELAB chroma bins the source never uses; std = windowed temporal std ratio range; drift = max "
         "windowed mean drift in source sigmas (windows of T/4 frames) [the same figure of the source's own windows]; sat = saturation excess; jumps = frame jumps above the source's "
@@ -267,6 +279,7 @@ def main(argv=None) -> int:
             half = len(frames) // 2
             floor = seam_score(frames[:half], frames[half:])["seam_score"]
             drift_floor = float(windowed_mean_drift(frames, frames, max(2, len(frames) // 4)).max())
+            edge_floor = straight_edges(frames[:half], frames[half:])["straight_edges"]
             sheet = {}
             for mlabel, glob, margs in methods:
                 print(f"{label}: {mlabel}...", file=sys.stderr, flush=True)
@@ -280,7 +293,7 @@ def main(argv=None) -> int:
                     lines.append(line)
                     continue
                 r = figures(frames, new)
-                line = row(label, mlabel, frames.shape, r, seconds, floor, drift_floor)
+                line = row(label, mlabel, frames.shape, r, seconds, floor, drift_floor, edge_floor)
                 print(line, flush=True)
                 lines.append(line)
                 sheet[mlabel] = new
@@ -293,6 +306,7 @@ def main(argv=None) -> int:
                         "seconds": seconds,
                         "seam_floor": floor,
                         "drift_floor": drift_floor,
+                        "edge_floor": edge_floor,
                         "checks": checks(r),
                         "figures": r,
                         "cli": {

@@ -118,6 +118,7 @@ def _columns(kind: str) -> list[Column]:
             (L, "grain", _cell("long", "grain", spec=".2f")),
             (L, "grain1-5", worst_first),
             (L, "seam×", _cell("long", "seam_score", spec=".2f")),
+            (L, "edges×", _cell("long", "straight_edges", spec=".2f")),
             (L, "struct", _cell("long", "structure_ratio", spec=".2f")),
             (L, "colour%", _cell("long", "off_palette", spec=".2f", percent=True)),
         ]
@@ -147,7 +148,9 @@ COLUMN_NOTES = {
         "long appearance: grain = mean spatial gradient of the synthesized frames over the source's (1 = as "
         "sharp; wanted 0.9-1.1), grain1-5 = the one of the first 5 synthesized frames farthest from 1; seam× = "
         "worst column or row of the gradient profile over the median one, relative to the source (1 = no line "
-        "stands out; wanted <= 1.2); struct = median SSIM of a synthesized frame to its most similar source "
+        "stands out; wanted <= 1.2); edges× = straight, axis-aligned edge runs in single frames (the sides "
+        "of rectangular pieces) over the source's, the worse of rows and columns (1 = as many as the source); "
+        "struct = median SSIM of a synthesized frame to its most similar source "
         "frame over the same for source frames (|dt| > 2; wanted >= 0.9); colour% = synthesized pixels in "
         "CIELAB chroma bins the source never uses (wanted <= 0.5)",
         "in-sample MSE: synthesized from an early training frame against the source (the paper's Tables 1-2); "

@@ -23,7 +23,9 @@ Three families of figures, one idea per module:
   :func:`texture_report` (:mod:`~chaosynth.metrics.report`).
 * **Appearance** of the synthesized frames against the source's
   (:mod:`~chaosynth.metrics.appearance`): :func:`grain`, :func:`seam_score`,
-  :func:`structure_ratio`, :func:`off_palette`, gathered by :func:`appearance_report`.
+  :func:`structure_ratio`, :func:`off_palette`, and straight edges in single frames
+  (:func:`straight_edges`, :mod:`~chaosynth.metrics.edges`), gathered by
+  :func:`appearance_report`.
 
 Acceptance bands used by callers (from the project's evaluation notes):
 windowed std ratio within 0.7-1.3, mean drift <= 0.25 source sigma, seam ratio
@@ -71,6 +73,7 @@ from chaosynth.metrics.distributions import (
     self_reference,
     spectrum_distance,
 )
+from chaosynth.metrics.edges import straight_edges
 from chaosynth.metrics.jumps import frame_jumps, jump_excess
 from chaosynth.metrics.report import _borders_arg, texture_report
 from chaosynth.metrics.seams import _border_list, _seam_sums, grid_borders, seam_ratio, seam_ratio_change
@@ -99,6 +102,7 @@ __all__ = [
     "seam_ratio",
     "seam_ratio_change",
     "seam_score",
+    "straight_edges",
     "self_reference",
     "spectrum_distance",
     "ssim",

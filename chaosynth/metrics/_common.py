@@ -15,6 +15,7 @@ import numpy as np
 from chaosynth.errors import ParameterError
 
 _CHUNK_ELEMS = 4_000_000  # float64 elements per chunk (32 MB)
+LUMA = (0.299, 0.587, 0.114)  # ITU-R BT.601 luma weights of R, G, B
 
 
 def _array(x, name: str, *, min_frames: int = 1) -> np.ndarray:

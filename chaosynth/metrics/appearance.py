@@ -8,6 +8,8 @@ made of blocks in wrong colours; these figures look at single frames (issue #11)
 * :func:`structure_ratio` -- how close synthesized frames come to some source frame (SSIM)
   compared with how close source frames come to each other;
 * :func:`off_palette` -- share of pixels in CIELAB chroma bins the source never uses;
+* :func:`~chaosynth.metrics.edges.straight_edges` -- straight, axis-aligned edges in single
+  frames (the sides of rectangular pieces) against the source's;
 
 gathered by :func:`appearance_report`.  Acceptance bands (issue #11): grain
 0.9-1.1 (whole continuation and each of the first 5 frames), seam score <= 1.2,
@@ -23,15 +25,15 @@ from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
-from chaosynth.metrics._common import _chunk, _diffable, _ratio, _same_frame_shape, _video
+from chaosynth.metrics._common import LUMA, _chunk, _diffable, _ratio, _same_frame_shape, _video
 from chaosynth.metrics.copies import _coarse, _sq_distances
+from chaosynth.metrics.edges import straight_edges
 from chaosynth.pixels import to_uint8
 from chaosynth.validation import positive_int
 
 __all__ = ["appearance_report", "grain", "off_palette", "seam_score", "structure_ratio"]
 
 N_FIRST = 5  # frames after the junction reported one by one
-LUMA = (0.299, 0.587, 0.114)  # ITU-R BT.601 luma weights of R, G, B
 CHROMA_BIN = 4.0  # CIELAB a*, b* units per histogram bin
 _BIN_OFFSET = 64  # sRGB's a*, b* lie within -128..127, i.e. bins -32..31
 MIN_GAP = 3  # a source frame's reference neighbours are at least this many frames away (|dt| > 2)
@@ -400,12 +402,20 @@ def appearance_report(
         ``gradient_synth``), of :func:`seam_score` (``seam_score``,
         ``seam_score_columns``, ``seam_score_rows``, ``seam_worst_column``,
         ``seam_worst_row``), of :func:`structure_ratio` (``structure_ratio``,
-        ``structure_synth``, ``structure_source``) and ``off_palette``.
+        ``structure_synth``, ``structure_source``), ``off_palette`` and the keys
+        of :func:`chaosynth.metrics.edges.straight_edges` (``straight_edges``,
+        ``straight_edges_rows``, ``straight_edges_columns``, ...).
     """
     s, y = _pair(source, synth)
     k = None if candidates is None else positive_int(candidates, "candidates")
     mq = None if max_queries is None else positive_int(max_queries, "max_queries")
     md = positive_int(max_dims, "max_dims")
     ps, py = _gradient_profiles(s), _gradient_profiles(y)
-    report = {**_grain(ps, py), **_seams(ps, py), **_structure(s, y, k, mq, md), "off_palette": _off_palette(s, y)}
+    report = {
+        **_grain(ps, py),
+        **_seams(ps, py),
+        **_structure(s, y, k, mq, md),
+        "off_palette": _off_palette(s, y),
+        **straight_edges(s, y),
+    }
     return jsonable(report)

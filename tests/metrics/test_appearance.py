@@ -262,8 +262,12 @@ def test_appearance_report_gathers_every_figure_json_safe(rng):
         "structure_synth",
         "structure_source",
         "off_palette",
+        "straight_edges",
+        "straight_edges_rows",
+        "straight_edges_columns",
     ):
         assert key in rep
+    assert rep["straight_edges"] == M.straight_edges(src, syn)["straight_edges"]
     assert rep["grain"] == pytest.approx(M.grain(src, syn)["grain"])
     assert rep["seam_score"] == pytest.approx(M.seam_score(src, syn)["seam_score"])
     assert rep["structure_ratio"] == pytest.approx(M.structure_ratio(src, syn)["structure_ratio"])
