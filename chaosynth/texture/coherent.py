@@ -36,7 +36,9 @@ Here the same ingredients choose *which source moment* each patch shows:
    keeps the source's grain), unless blending moments leaves the clip's
    palette (flames: there the cuts feather where no cut fits instead);
    straight steps left at a patch's end are blended into the feathered
-   composite (:func:`chaosynth.texture.seams.mend_lines`).  The grid drifts
+   composite (:func:`chaosynth.texture.seams.mend_lines`).  Where the
+   structures run up and down (flames) the patches are strips of the
+   frame's full height, so no join cuts across them.  The grid drifts
    by a pixel a frame, back and forth over one stride, so that no cut stays
    on one line; pixels no source moment changes are kept exactly;
 5. **limit** — a frame that still changes from the one before by more than
@@ -70,6 +72,7 @@ from chaosynth.texture.moments import (
     clip_lag_dim,
     default_overlap,
     patch_distance_tables,
+    use_strips,
 )
 from chaosynth.texture.patches import PatchGrid
 from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines
@@ -81,6 +84,25 @@ def _bounce(n: int, period: int) -> int:
     """0, 1, ..., period, period - 1, ..., 0, 1, ...: a grid offset that moves a pixel a frame."""
     m = n % (2 * period)
     return m if m <= period else 2 * period - m
+
+
+def _strip_spans(starts: list[int], patch: int, offset: int, width: int) -> list[tuple[int, int]]:
+    """Columns ``[a, b)`` of strips starting at ``starts`` shifted left by ``offset``, edge slivers merged.
+
+    A first (last) strip that adds less than half a stride of its own beyond
+    the next (previous) one is dropped (an empty span) and that one stretched
+    to the frame's edge: a thin strip of another moment at the edge showed as
+    a straight-sided notch (flame 320x180 at 3x, seeds 0-2: seam score
+    1.19-1.32 with the slivers, 1.14-1.20 without them).
+    """
+    spans = [(max(0, a - offset), min(width, a + patch - offset)) for a in starts]
+    if len(spans) >= 2:
+        least = (starts[1] - starts[0]) // 2
+        if spans[1][0] - spans[0][0] < least:
+            spans[0], spans[1] = (0, 0), (0, spans[1][1])
+        if spans[-1][1] - spans[-2][1] < least and spans[-1][1] > spans[-1][0]:
+            spans[-2], spans[-1] = (spans[-2][0], width), (width, width)
+    return spans
 
 
 @dataclass(frozen=True)
@@ -234,6 +256,18 @@ class CoherentParams:
         two flame moments showed as a grey haze (flame 320x180, weight 0.76).
         Measured at 3x, seed 0 (BENCHMARKS.md): frames above the source's
         99th percentile 25 over 5 clips -> 0.  ``None``: no limit.
+    strips : bool or None
+        Patches of the frame's full height (vertical strips, ``patch`` wide;
+        the grid drifts across only), joined by vertical cuts alone.
+        ``None``: where the clip's structures run up and down and do not move
+        sideways (:func:`chaosynth.texture.moments.use_strips`: the flames).
+        A horizontal join cuts across a tongue of flame and left straight
+        horizontal edges (:func:`chaosynth.metrics.straight_edges` on the HD
+        flame crop at 3x, seeds 0-2: 1.44-1.48 of the source's -> 1.18-1.19);
+        with the slivers at the frame's edges merged into their neighbours
+        (:func:`_strip_spans`) the flame 320x180's seam score went 1.56-1.70
+        -> 1.14-1.20 (BENCHMARKS.md, "Strips of the frame's height on
+        flames").  A strip is cut along its left band only.
     """
 
     patch: int | None = None
@@ -269,6 +303,7 @@ class CoherentParams:
     cover_track: bool | None = None
     mend: bool = True
     change_limit: float | None = 99.0
+    strips: bool | None = None
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -307,8 +342,8 @@ class CoherentParams:
                 continue
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        for name in ("fade_needed", "cover_track", "mend"):
-            if name == "cover_track" and self.cover_track is None:
+        for name in ("fade_needed", "cover_track", "mend", "strips"):
+            if name in ("cover_track", "strips") and getattr(self, name) is None:
                 continue
             if not isinstance(getattr(self, name), (bool, np.bool_)):
                 raise ParameterError(f"{name}: expected a boolean, got {getattr(self, name)!r}")
@@ -394,9 +429,10 @@ def _row_mean(x: np.ndarray) -> np.ndarray:
     return x.reshape(x.shape[0], -1).sum(axis=1) / (x.size // max(1, x.shape[0]))
 
 
-def _neighbour_index(base: list[tuple[int, int, int, int]], grid: PatchGrid) -> tuple[np.ndarray, np.ndarray]:
+def _neighbour_index(
+    base: list[tuple[int, int, int, int]], ys: list[int], xs: list[int]
+) -> tuple[np.ndarray, np.ndarray]:
     by_pos = {(y0, x0): i for i, (y0, _, x0, _) in enumerate(base)}
-    ys, xs = grid.ys, grid.xs
     left = np.full(len(base), -1)
     top = np.full(len(base), -1)
     for i, (y0, _, x0, _) in enumerate(base):
@@ -487,15 +523,23 @@ def synthesize_coherent(
     cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
+    strips = use_strips(frames) if p.strips is None else bool(p.strips)
+    strips = strips and patch < H
+    p = replace(p, strips=strips)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
-    grid = PatchGrid(H + pad, W + pad, patch=patch, overlap=overlap)
-    base = grid.boxes()
+    pad_y = 0 if strips else pad  # strips span the frame's height: the grid drifts across only
+    grid = PatchGrid(H + pad_y, W + pad, patch=patch, overlap=overlap)
+    ys, xs = ([0] if strips else grid.ys), grid.xs
+    patch_h = H if strips else patch
+    base = [(y0, min(y0 + patch_h, H + pad_y), x0, min(x0 + patch, W + pad)) for y0 in ys for x0 in xs]
 
-    def boxes_at(oy: int, ox: int) -> list[tuple[int, int, int, int]]:
+    def boxes_at(oy: int, ox: int, merge: bool = True) -> list[tuple[int, int, int, int]]:
+        if strips and merge:
+            return [(0, H, a, b) for (a, b) in _strip_spans(xs, patch, ox, W)]
         return [(max(0, y0 - oy), min(H, y1 - oy), max(0, x0 - ox), min(W, x1 - ox)) for (y0, y1, x0, x1) in base]
 
-    home = boxes_at(pad // 2, pad // 2)
+    home = boxes_at(pad_y // 2, pad // 2, merge=False)  # where each patch's states are measured
     n_p = len(base)
     D = patch_distance_tables(frames, [b if b[1] > b[0] and b[3] > b[2] else (0, 1, 0, 1) for b in home], factor)
     lag, dim = clip_lag_dim(frames) if (p.lag is None or p.dim is None) else (p.lag, p.dim)
@@ -524,7 +568,7 @@ def synthesize_coherent(
         return _row_mean((half[a + 1 : a + 17].astype(np.float32) - half[a : min(a + 16, T - 1)]) ** 2)
 
     pix_step = max(float(np.median(np.concatenate([mean_sq_steps(a) for a in range(0, T - 1, 16)]))), 1e-6)
-    left_of, top_of = _neighbour_index(base, grid)
+    left_of, top_of = _neighbour_index(base, ys, xs)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
     out = np.empty((n_new, H, W, C), np.uint8)
@@ -583,7 +627,7 @@ def synthesize_coherent(
     for k in range(n_new):
         now = start + k  # the last placed frame in the label history
         if pad:  # the grid drifts one pixel a frame, back and forth over a stride
-            boxes = boxes_at(_bounce(k + pad // 2, pad), _bounce(k, pad))
+            boxes = boxes_at(_bounce(k + pad_y // 2, pad_y) if pad_y else 0, _bounce(k, pad))
         else:
             boxes = home
         # pixels each patch adds to the frame (its box less what earlier patches cover)
@@ -734,6 +778,7 @@ def synthesize_coherent(
                     soften=soft_sigma,
                     exact=p.exact_cuts,
                     feather_err=feather * pix_step,
+                    above=not strips,
                 )[..., None]
                 canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
                 placed[y0:y1, x0:x1] = True
@@ -777,6 +822,8 @@ def synthesize_coherent(
     return out, {
         "method": "coherent",
         "patch": patch,
+        "patch_height": patch_h,
+        "strips": strips,
         "overlap": overlap,
         "patches": n_p,
         "lag": lag,

@@ -374,7 +374,7 @@ def gradient_targets(frames: np.ndarray, start: int, n: int, reach: int = REACH)
 
 
 def match_gradient(
-    frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14, widen: int = 2
+    frame: np.ndarray, target: float, *, sigma: float = 1.0, iters: int = 14, widen: int = 3
 ) -> np.ndarray:
     """``frame`` with its detail (frame - Gaussian blur) scaled so that its gradient is ``target``.
 
@@ -386,7 +386,8 @@ def match_gradient(
     blurred frame is sharper than ``target``, the blur is widened (sigma
     doubled, up to ``widen`` times): a junction frame of sharp moments on the
     HD flame crop kept 1.21x the clip's mean gradient at sigma 1 (the
-    source's own frames range 0.67-1.34x, 5th-95th percentile).
+    source's own frames range 0.67-1.34x, 5th-95th percentile), and in
+    strips of the frame's height 1.15x at sigma 4 (seed 2; 0.93 at sigma 8).
     """
     import cv2
 

@@ -43,6 +43,13 @@ __all__ = [
 
 #: Smallest and largest automatic patch size (pixels).
 PATCH_RANGE = (24, 96)
+#: a clip whose mean |dx| is at least this many times its mean |dy| gets patches of the frame's full
+#: height (:func:`vertical_grain`, :func:`use_strips`): HD flame crop 2.00, flame 320x180 1.86, the
+#: whole HD flame in grey 1.82; the other shared clips 1.43 (fire5) and below
+STRIP_ANISOTROPY = 1.6
+#: ... unless a sideways shift explains its frame-to-frame change this much better than an up-down one
+#: (:func:`sideways_motion`; a grating moving across: 0.0; the flames 0.98-0.99)
+STRIP_SIDEWAYS = 0.9
 
 
 def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
@@ -161,6 +168,77 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
                 length = int(below[0]) + 1
         out.append(length * scale)
     return out[0], out[1]
+
+
+def _grey_small(frames: np.ndarray, count: int) -> np.ndarray:
+    """At most ``count`` evenly spread frames, grey float32, halved in size until at most 256 x 256."""
+    v = frames[:: max(1, -(-frames.shape[0] // count))]
+    scale = 1
+    while v.shape[1] * v.shape[2] > 256 * 256 * (scale * scale):
+        scale *= 2
+    v = block_mean(v, scale) if scale > 1 else v.astype(np.float32)
+    return v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
+
+
+def sideways_motion(frames: np.ndarray, *, shift: int = 3, pairs: int = 24) -> float:
+    """How much better a sideways shift explains the frame-to-frame change than an up-down one.
+
+    For evenly spread pairs of consecutive frames (grey, at most 256 x 256):
+    the least mean squared difference of the second frame from the first
+    shifted by 1 to ``shift`` pixels across, over the same for shifts up or
+    down; below 1 the texture moves sideways (a grating moving across: 0.0),
+    about 1 where neither explains it (flames, whose tongues change faster
+    than they move: 0.98-0.99).
+    """
+    t = frames.shape[0]
+    idx = np.unique(np.linspace(0, t - 2, min(pairs, t - 1)).round().astype(np.int64))
+    v = np.concatenate([_grey_small(frames[idx], idx.size), _grey_small(frames[idx + 1], idx.size)])
+    a, b = v[: idx.size], v[idx.size :]
+    h, w = a.shape[1:]
+    m = int(min(shift, (h - 1) // 2, (w - 1) // 2))
+    if m < 1:
+        return 1.0
+    core = b[:, m : h - m, m : w - m]
+
+    def err(dy: int, dx: int) -> float:
+        return float(((a[:, m + dy : h - m + dy, m + dx : w - m + dx] - core) ** 2).mean())
+
+    across = min(err(0, s) for s in range(-m, m + 1) if s)
+    updown = min(err(s, 0) for s in range(-m, m + 1) if s)
+    if updown == 0:
+        return 1.0 if across == 0 else np.inf
+    return across / updown
+
+
+def vertical_grain(frames: np.ndarray) -> float:
+    """Mean |dx| over mean |dy| of the frames (at most 25 evenly spread, grey, at most 256 x 256).
+
+    Above 1 the texture's structures run up and down more than across
+    (flames rise in tongues): a horizontal join cuts across them, a vertical
+    one can run along them.
+    """
+    v = _grey_small(frames, 25)
+    dx = float(np.abs(np.diff(v, axis=2)).mean()) if v.shape[2] > 1 else 0.0
+    dy = float(np.abs(np.diff(v, axis=1)).mean()) if v.shape[1] > 1 else 0.0
+    return dx / dy if dy > 0 else (np.inf if dx > 0 else 1.0)
+
+
+def use_strips(frames: np.ndarray) -> bool:
+    """Patches of the frame's full height: structures that run up and down, not moving sideways.
+
+    :func:`vertical_grain` at least :data:`STRIP_ANISOTROPY` and
+    :func:`sideways_motion` at least :data:`STRIP_SIDEWAYS`.  On the HD flame
+    crop at 3x (seeds 0-2) the straight horizontal edges of the joins
+    (:func:`chaosynth.metrics.straight_edges`) went from 1.44-1.48 to
+    1.18-1.19 of the source's, and on the flame 320x180 the seam score from
+    1.56-1.70 to 1.14-1.20 (BENCHMARKS.md, "Strips of the frame's height on
+    flames").  A grating that moves across its own lines keeps square
+    patches: in strips a third of the frame wide, a change of moment showed
+    as a wrong phase in 4 of 40 frames (none with squares).
+    """
+    if frames.shape[1] < 2 or frames.shape[2] < 2 or frames.shape[0] < 2:
+        return False
+    return vertical_grain(frames) >= STRIP_ANISOTROPY and sideways_motion(frames) >= STRIP_SIDEWAYS
 
 
 def default_overlap(patch: int) -> int:

@@ -103,6 +103,7 @@ def cut_mask(
     soften: float = 1.0,
     exact: bool = True,
     feather_err: float = 0.0,
+    above: bool = True,
 ) -> np.ndarray:
     """Weight of ``new`` per pixel when it is laid over ``old``.
 
@@ -120,6 +121,10 @@ def cut_mask(
         Where the error on the cut (per pixel and channel, smoothed along it)
         exceeds this, the cut goes over to a linear ramp across the whole band,
         fully at twice it (no cut has a good place to go there); 0: never.
+    above : bool
+        Whether anything can be placed above the patch; ``False`` (a strip of
+        the frame's full height): only the left band is cut, even where the
+        left band covers the whole patch (a sliver at the frame's edge).
 
     Returns
     -------
@@ -132,7 +137,7 @@ def cut_mask(
         return np.ones((h, w), np.float32)
     # the bands: leading rows with placed pixels in the right half (what the upper patches
     # left), leading columns with placed pixels in the lower half (what the left patch left)
-    top = _leading(np.asarray(placed[:, w // 2 :].any(axis=1)))
+    top = _leading(np.asarray(placed[:, w // 2 :].any(axis=1))) if above else 0
     left = _leading(np.asarray(placed[h // 2 :, :].any(axis=0)))
     cutter = min_cut if exact else smooth_cut
     thr = feather_err * new.shape[-1] if feather_err > 0 else 0.0

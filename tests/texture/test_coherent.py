@@ -346,3 +346,55 @@ def test_a_clip_that_barely_changes_is_not_dissolved_into_stillness():
     _, stats = synthesize_coherent(clip, 80, params=CoherentParams(patch=32, overlap=0, jitter=False, fade=0))
     # the dissolves were needed (down to 0.22 without a least weight) and stop at an even one
     assert stats["limited_frames"] >= 5 and stats["limited_weight_min"] == 0.5
+
+
+def _streaks(t=40, size=48, seed=0, rise=0):
+    """Vertical streaks whose pattern across changes from frame to frame (AR(1)); ``rise`` px a frame upwards."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    s = np.empty((t, size))
+    s[0] = rng.standard_normal(size)
+    for i in range(1, t):
+        s[i] = 0.8 * s[i - 1] + 0.6 * rng.standard_normal(size)
+    s = np.stack([cv2.GaussianBlur(r[None, :], (0, 0), 1.5)[0] for r in s])
+    y = np.arange(size)[None, :, None]
+    v = 127 + 300 * s[:, None, :] * (1 + 0.1 * np.sin(2 * np.pi * (y + rise * np.arange(t)[:, None, None]) / 24))
+    return np.clip(np.rint(v), 0, 255).astype(np.uint8)[..., None]
+
+
+def test_strips_only_for_up_and_down_structures_that_do_not_move_sideways():
+    from chaosynth.texture.moments import sideways_motion, use_strips, vertical_grain
+
+    streaks = _streaks(rise=2)
+    assert vertical_grain(streaks) > 5 and 0.9 < sideways_motion(streaks)
+    assert use_strips(streaks)
+    assert not use_strips(np.swapaxes(streaks, 1, 2))  # the same texture lying down: horizontal structures
+    wave = travelling_wave()  # vertical lines moving across: a sideways shift explains every change
+    assert vertical_grain(wave) > 5 and sideways_motion(wave) < 0.1
+    assert not use_strips(wave)
+
+
+def test_strips_span_the_height_and_leave_no_horizontal_join():
+    """Frames constant down every column stay so with strips (only vertical cuts); square patches cut across."""
+    clip = _streaks(t=40, size=48, seed=1)
+    clip[:] = clip[:, :1]  # every row the same
+    strips, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=True))
+    assert stats["strips"] and stats["patch_height"] == 48 and stats["patch"] == 16
+    # every frame, the junction's and the slivers at the frame's edge included (no top band is cut in them)
+    assert np.array_equal(strips, np.broadcast_to(strips[:, :1], strips.shape))
+    squares, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=False))
+    assert not stats["strips"] and stats["patch_height"] == 16
+    assert not np.array_equal(squares, np.broadcast_to(squares[:, :1], squares.shape))
+
+
+def test_strip_spans_merge_slivers_at_the_edges():
+    from chaosynth.texture.coherent import _strip_spans
+
+    starts = [0, 37, 74, 111, 148, 170]  # patch 59, overlap 22 on a 229-px padded width (192 + a stride)
+    # offset 0: the last strip adds nothing beyond the one before (207 > 192): dropped, that one reaches the edge
+    assert _strip_spans(starts, 59, 0, 192) == [(0, 59), (37, 96), (74, 133), (111, 170), (148, 192), (192, 192)]
+    # offset 26: the last adds 11 px (< 18, half a stride): merged; the first adds 11 px beyond the second: merged
+    assert _strip_spans(starts, 59, 26, 192) == [(0, 0), (0, 70), (48, 107), (85, 144), (122, 192), (192, 192)]
+    # offset 36: the first adds 1 px (merged), the last 21 px (kept)
+    assert _strip_spans(starts, 59, 36, 192) == [(0, 0), (0, 60), (38, 97), (75, 134), (112, 171), (134, 192)]
