@@ -176,5 +176,6 @@ def command(
         if isinstance(lag, dict):  # per-patch kernel: lag/dimension histograms over pixels
             how = f"lag median {lag.get('median')}, dim median {dim.get('median')}"
         else:
-            how = f"{stats.get('method')}, patch {stats.get('patch')}, lag {lag}, dim {dim}"
+            grid = f"strips {stats.get('patch')} px wide" if stats.get("strips") else f"patch {stats.get('patch')}"
+            how = f"{stats.get('method')}, {grid}, lag {lag}, dim {dim}"
         info(f"wrote {out}: {summary['output_frames']} frames in {summary['timing']['total']:.1f} s ({how})", quiet)
