@@ -48,7 +48,7 @@ PATCH_RANGE = (24, 96)
 #: whole HD flame in grey 1.82; the other shared clips 1.43 (fire5) and below
 STRIP_ANISOTROPY = 1.6
 #: ... unless a sideways shift explains its frame-to-frame change this much better than an up-down one
-#: (:func:`sideways_motion`; a grating moving across: 0.0; the flames 0.98-0.99)
+#: (:func:`sideways_motion`; a grating moving across: 0.0; the flames 1.01-1.03)
 STRIP_SIDEWAYS = 0.9
 
 
@@ -188,7 +188,7 @@ def sideways_motion(frames: np.ndarray, *, shift: int = 3, pairs: int = 24) -> f
     shifted by 1 to ``shift`` pixels across, over the same for shifts up or
     down; below 1 the texture moves sideways (a grating moving across: 0.0),
     about 1 where neither explains it (flames, whose tongues change faster
-    than they move: 0.98-0.99).
+    than they move: 1.01-1.03).
     """
     t = frames.shape[0]
     idx = np.unique(np.linspace(0, t - 2, min(pairs, t - 1)).round().astype(np.int64))
