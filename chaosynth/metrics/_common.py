@@ -115,3 +115,18 @@ def _ratio(num: float, den: float) -> float:
 
 def _windows(n: int, window: int) -> list[tuple[int, int]]:
     return [(s, s + window) for s in range(0, n - window + 1, window)]
+
+
+def _luma(v: np.ndarray) -> np.ndarray:
+    """Float64 grey frames [shape=(T, H, W)]: the channel itself, or BT.601 luma of RGB."""
+    c = v.shape[3]
+    if c == 1:
+        return np.asarray(v[..., 0], dtype=np.float64)
+    if c not in (3, 4):
+        raise ParameterError(f"expected 1 (grey), 3 (RGB) or 4 (RGBA) channels, got {c}")
+    out = np.empty(v.shape[:3])
+    step = _chunk(v)
+    for i in range(0, v.shape[0], step):
+        x = np.asarray(v[i : i + step, ..., :3], dtype=np.float64)
+        out[i : i + x.shape[0]] = x @ np.asarray(LUMA)
+    return out

@@ -25,7 +25,7 @@ from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
-from chaosynth.metrics._common import LUMA, _chunk, _diffable, _ratio, _same_frame_shape, _video
+from chaosynth.metrics._common import _chunk, _diffable, _luma, _ratio, _same_frame_shape, _video
 from chaosynth.metrics.copies import _coarse, _sq_distances
 from chaosynth.metrics.edges import straight_edges
 from chaosynth.pixels import to_uint8
@@ -164,21 +164,6 @@ def seam_score(source: ArrayLike, synth: ArrayLike, *, floor: float = 0.0) -> di
     if not (math.isfinite(f) and f >= 0):
         raise ParameterError(f"floor: must be a finite number >= 0, got {floor!r}")
     return _seams(_gradient_profiles(s), _gradient_profiles(y), f)
-
-
-def _luma(v: np.ndarray) -> np.ndarray:
-    """Float64 grey frames [shape=(T, H, W)]: the channel itself, or BT.601 luma of RGB."""
-    c = v.shape[3]
-    if c == 1:
-        return np.asarray(v[..., 0], dtype=np.float64)
-    if c not in (3, 4):
-        raise ParameterError(f"expected 1 (grey), 3 (RGB) or 4 (RGBA) channels, got {c}")
-    out = np.empty(v.shape[:3])
-    step = _chunk(v)
-    for i in range(0, v.shape[0], step):
-        x = np.asarray(v[i : i + step, ..., :3], dtype=np.float64)
-        out[i : i + x.shape[0]] = x @ np.asarray(LUMA)
-    return out
 
 
 def _spread(n: int, k: int | None) -> np.ndarray:

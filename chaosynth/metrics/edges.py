@@ -22,23 +22,13 @@ from numpy.typing import ArrayLike
 
 from chaosynth.errors import ParameterError
 from chaosynth.jsonsafe import jsonable
-from chaosynth.metrics._common import LUMA, _chunk, _same_frame_shape, _video
+from chaosynth.metrics._common import _chunk, _luma, _same_frame_shape, _video
 from chaosynth.validation import positive_int
 
 __all__ = ["straight_edges"]
 
 #: frames of the source sampled for the step thresholds (evenly spread)
 THRESHOLD_FRAMES = 50
-
-
-def _luma_chunk(v: np.ndarray, a: int, b: int) -> np.ndarray:
-    """Float64 grey frames ``v[a:b]`` [shape=(n, H, W)]: the channel itself, or BT.601 luma."""
-    x = np.asarray(v[a:b], dtype=np.float64)
-    if x.shape[3] == 1:
-        return x[..., 0]
-    if x.shape[3] not in (3, 4):
-        raise ParameterError(f"expected 1 (grey), 3 (RGB) or 4 (RGBA) channels, got {x.shape[3]}")
-    return x[..., :3] @ np.asarray(LUMA)
 
 
 def _steps(g: np.ndarray, axis: int) -> np.ndarray:
@@ -48,7 +38,7 @@ def _steps(g: np.ndarray, axis: int) -> np.ndarray:
 def _thresholds(s: np.ndarray, quantile: float) -> tuple[float, float]:
     """The source's ``quantile`` of |dy| and of |dx| (on at most THRESHOLD_FRAMES frames)."""
     idx = np.unique(np.linspace(0, s.shape[0] - 1, min(s.shape[0], THRESHOLD_FRAMES)).round().astype(np.int64))
-    g = _luma_chunk(s[idx], 0, idx.size)
+    g = _luma(s[idx])
     return float(np.quantile(_steps(g, 1), quantile)), float(np.quantile(_steps(g, 2), quantile))
 
 
@@ -61,7 +51,7 @@ def _run_shares(v: np.ndarray, t_rows: float, t_cols: float, length: int) -> tup
     n_rows = n_cols = 0
     step = _chunk(v)
     for a in range(0, v.shape[0], step):
-        g = _luma_chunk(v, a, a + step)
+        g = _luma(v[a : a + step])
         n_rows += int(ndimage.binary_opening(_steps(g, 1) > t_rows, structure=along_rows).sum())
         n_cols += int(ndimage.binary_opening(_steps(g, 2) > t_cols, structure=along_cols).sum())
     t, h, w = v.shape[:3]
