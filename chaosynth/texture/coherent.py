@@ -523,8 +523,7 @@ def synthesize_coherent(
     cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
-    strips = use_strips(frames) if p.strips is None else bool(p.strips)
-    strips = strips and patch < H
+    strips = patch < H and (use_strips(frames) if p.strips is None else bool(p.strips))
     p = replace(p, strips=strips)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0

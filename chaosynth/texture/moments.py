@@ -147,12 +147,7 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     24 frames, halved in size until a frame holds at most 256 x 256 pixels
     (lengths are given in the input's pixels).
     """
-    v = frames[:: max(1, -(-frames.shape[0] // 24))]
-    scale = 1
-    while v.shape[1] * v.shape[2] > 256 * 256 * (scale * scale):
-        scale *= 2
-    v = block_mean(v, scale) if scale > 1 else v.astype(np.float32)
-    v = v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
+    v, scale = _grey_small(frames, 24)
     v = v - v.mean(axis=0)
     v = v - v.mean(axis=(1, 2), keepdims=True)  # flicker of the whole frame is no spatial scale
     out = []
@@ -170,14 +165,17 @@ def correlation_length(frames: np.ndarray, *, threshold: float = 0.5) -> tuple[i
     return out[0], out[1]
 
 
-def _grey_small(frames: np.ndarray, count: int) -> np.ndarray:
-    """At most ``count`` evenly spread frames, grey float32, halved in size until at most 256 x 256."""
+def _grey_small(frames: np.ndarray, count: int) -> tuple[np.ndarray, int]:
+    """At most ``count`` evenly spread frames, grey float32, halved in size until at most 256 x 256.
+
+    Returns the frames [shape=(n, H // scale, W // scale)] and ``scale``.
+    """
     v = frames[:: max(1, -(-frames.shape[0] // count))]
     scale = 1
     while v.shape[1] * v.shape[2] > 256 * 256 * (scale * scale):
         scale *= 2
     v = block_mean(v, scale) if scale > 1 else v.astype(np.float32)
-    return v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]
+    return (v.mean(axis=-1) if v.shape[-1] > 1 else v[..., 0]), scale
 
 
 def sideways_motion(frames: np.ndarray, *, shift: int = 3, pairs: int = 24) -> float:
@@ -192,8 +190,7 @@ def sideways_motion(frames: np.ndarray, *, shift: int = 3, pairs: int = 24) -> f
     """
     t = frames.shape[0]
     idx = np.unique(np.linspace(0, t - 2, min(pairs, t - 1)).round().astype(np.int64))
-    v = np.concatenate([_grey_small(frames[idx], idx.size), _grey_small(frames[idx + 1], idx.size)])
-    a, b = v[: idx.size], v[idx.size :]
+    a, b = _grey_small(frames[idx], idx.size)[0], _grey_small(frames[idx + 1], idx.size)[0]
     h, w = a.shape[1:]
     m = int(min(shift, (h - 1) // 2, (w - 1) // 2))
     if m < 1:
@@ -217,7 +214,7 @@ def vertical_grain(frames: np.ndarray) -> float:
     (flames rise in tongues): a horizontal join cuts across them, a vertical
     one can run along them.
     """
-    v = _grey_small(frames, 25)
+    v = _grey_small(frames, 25)[0]
     dx = float(np.abs(np.diff(v, axis=2)).mean()) if v.shape[2] > 1 else 0.0
     dy = float(np.abs(np.diff(v, axis=1)).mean()) if v.shape[1] > 1 else 0.0
     return dx / dy if dy > 0 else (np.inf if dx > 0 else 1.0)
