@@ -33,7 +33,8 @@ Here the same ingredients choose *which source moment* each patch shows:
    composite (:mod:`chaosynth.texture.seams`); a patch that changes moment
    cross-fades from its old track for a frame where a cut would
    take the frame's change over the cap (the other changes are cut, which
-   keeps the source's grain), unless blending moments leaves the clip's
+   keeps the source's grain), only where the two moments are alike (an
+   edge at two places is not blended into a ghost: ``fade_structure``), unless blending moments leaves the clip's
    palette (flames: there the cuts feather where no cut fits instead);
    straight steps left at a patch's end are blended into the feathered
    composite (:func:`chaosynth.texture.seams.mend_lines`).  Where the
@@ -185,6 +186,18 @@ class CoherentParams:
         exposure of two moments, and with 2 frames the full flag's flying
         end showed one in most late frames (checks at 3x unchanged on every
         clip; BENCHMARKS.md, "One-frame fades").
+    fade_structure : float
+        A fade blends the two moments only where they are alike: where a
+        pixel of the old and the new moment differ by more than
+        ``fade_structure`` times the clip's typical frame step (root mean
+        square), the old moment's weight falls linearly to nothing at twice
+        that (:func:`_fade_mix`).  A fade of two moments whose structures
+        differ (the full flag's flying end at two places) showed as a
+        ghost; a difference in brightness or grain still fades.  Measured at
+        3x, seed 0 (BENCHMARKS.md, "Fades only where the moments are
+        alike"): the old moment's part in the shown pixels, full flag 2.0 ->
+        0.9 grey levels per pixel (with the dissolves of the change limit),
+        flag crop 0.70 -> 0.61.  0 = plain fades.
     w_jump, jump_cap : float
         The frame-change budget: while a frame is built, its change from the
         previous output frame (mean absolute difference, the measure of
@@ -304,6 +317,7 @@ class CoherentParams:
     mend: bool = True
     change_limit: float | None = 99.0
     strips: bool | None = None
+    fade_structure: float = 2.0
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -336,6 +350,7 @@ class CoherentParams:
             "jump_cap",
             "feather",
             "w_cover",
+            "fade_structure",
         ):
             v = getattr(self, name)
             if v is None and name == "feather":
@@ -422,6 +437,31 @@ def limit_change(frame: np.ndarray, exact: np.ndarray, prev: np.ndarray, limit: 
         cand = to_uint8(p32 + w * step)
     frame[...] = cand
     return float(w)
+
+
+def _fade_mix(new: np.ndarray, old: np.ndarray, a: float, tau: float) -> np.ndarray:
+    """A fade ``(1 - a) * new + a * old`` where the two moments are alike, the new one alone where they differ.
+
+    Parameters
+    ----------
+    new, old : np.ndarray [shape=(..., C)] float32
+        The moment faded to and the old track's moment.
+    a : float
+        The old moment's weight in the fade.
+    tau : float
+        Where a pixel's largest channel difference ``d`` exceeds ``tau`` the
+        old moment's weight is ``a * (2 - d / tau)``, none from ``2 tau`` on;
+        ``tau <= 0``: the plain fade everywhere.
+
+    Returns
+    -------
+    np.ndarray [shape=new.shape] float32
+    """
+    if tau > 0:
+        d = np.abs(new - old).max(axis=-1, keepdims=True)
+        w = a * np.clip(2.0 - d / tau, 0.0, 1.0)
+        return new + w * (old - new)
+    return (1 - a) * new + a * old
 
 
 def _row_mean(x: np.ndarray) -> np.ndarray:
@@ -567,6 +607,7 @@ def synthesize_coherent(
         return _row_mean((half[a + 1 : a + 17].astype(np.float32) - half[a : min(a + 16, T - 1)]) ** 2)
 
     pix_step = max(float(np.median(np.concatenate([mean_sq_steps(a) for a in range(0, T - 1, 16)]))), 1e-6)
+    tau = float(p.fade_structure) * np.sqrt(pix_step)  # no fade where two moments differ by 2 tau
     left_of, top_of = _neighbour_index(base, ys, xs)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
@@ -645,7 +686,7 @@ def synthesize_coherent(
                     cp = src[nxt, ys_, xs_].astype(np.float32)
                     if fade_left[j] > 0:
                         a = fade_left[j] / (fade + 1.0)
-                        cp = (1 - a) * cp + a * src[int(fade_from[j]) + 1, ys_, xs_]
+                        cp = _fade_mix(cp, src[int(fade_from[j]) + 1, ys_, xs_].astype(np.float32), a, tau)
                     d = np.abs(cp - prev_out[ys_, xs_])
                     base_d[j] = float(d.sum() / d.size)  # = d.mean(), without its per-call overhead
             change = float(areas @ base_d) / (H * W)
@@ -720,14 +761,16 @@ def synthesize_coherent(
                     sw_c = cand != prev + 1
                     if fade_left[i] > 0:
                         a = fade_left[i] / (fade + 1.0)
-                        cp[~sw_c] = (1 - a) * cp[~sw_c] + a * src[int(fade_from[i]) + 1, ys_, xs_]
+                        cp[~sw_c] = _fade_mix(
+                            cp[~sw_c], src[int(fade_from[i]) + 1, ys_, xs_].astype(np.float32), a, tau
+                        )
                     can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
                     d_c = _row_mean(np.abs(cp - prev_out[ys_, xs_]))
                     est = change + areas[i] / (H * W) * (d_c - base_d[i])
                     fade_c = np.zeros(cand.size, bool)
                     if can_fade:
                         a = fade / (fade + 1.0)
-                        cf = (1 - a) * cp[sw_c] + a * src[prev + 1, ys_, xs_]
+                        cf = _fade_mix(cp[sw_c], src[prev + 1, ys_, xs_].astype(np.float32), a, tau)
                         d_f = _row_mean(np.abs(cf - prev_out[ys_, xs_]))
                         est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
                         # fade only where a cut would take the frame's change over the cap (or always)
@@ -768,7 +811,7 @@ def synthesize_coherent(
                 piece = src[c, y0:y1, x0:x1].astype(np.float32)
                 if fade_left[i] > 0:  # the old track, still running (held at the clip's last frame)
                     a = fade_left[i] / (fade + 1.0)
-                    piece = (1 - a) * piece + a * src[int(fade_from[i]), y0:y1, x0:x1]
+                    piece = _fade_mix(piece, src[int(fade_from[i]), y0:y1, x0:x1].astype(np.float32), a, tau)
                     fade_left[i] -= 1
                 alpha = cut_mask(
                     piece,

@@ -83,6 +83,8 @@ def test_random_noise_video_is_not_replayed():
         dict(w_cover=-0.5),
         dict(cover_radius=-1),
         dict(cover_track=1),
+        dict(fade_structure=-1.0),
+        dict(fade_structure=float("nan")),
         dict(change_limit=0),
         dict(change_limit=101.0),
         dict(change_limit=True),
@@ -224,7 +226,9 @@ def test_a_change_of_moment_fades_where_a_cut_would_jump(fade, share):
     from chaosynth.metrics import frame_jumps
 
     clip = _drifting_field()
-    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, change_limit=None)  # the fades alone
+    # the fades alone, plain (fade_structure 0: distant moments of a sliding field differ everywhere, so
+    # the default fades would leave most of the jump to the change limit)
+    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, change_limit=None, fade_structure=0.0)
     cut, _ = synthesize_coherent(clip, 80, params=CoherentParams(fade=0, **one))
     faded, stats = synthesize_coherent(clip, 80, params=CoherentParams(fade=fade, **one))
     assert stats["switch_rate"] > 0.05  # the single track has to leave the clip's end again and again
@@ -232,6 +236,40 @@ def test_a_change_of_moment_fades_where_a_cut_would_jump(fade, share):
     j_fade = frame_jumps(np.concatenate([clip[-1:], faded]))[1:]
     assert j_fade.max() < share * j_cut.max()  # measured 0.66 (one frame: half the jump) and 0.49
     assert sum(not _in_source(f, clip) for f in faded) > 0  # the blends are there
+
+
+def test_a_fade_blends_only_where_the_two_moments_are_alike():
+    # known by construction: the old moment's weight is a up to a difference of tau, none from 2 tau on
+    from chaosynth.texture.coherent import _fade_mix
+
+    new = np.zeros((1, 5, 3), np.float32)
+    old = np.zeros((1, 5, 3), np.float32)
+    old[0, :, 1] = [0.0, 10.0, 20.0, 30.0, 50.0]  # the largest channel difference counts
+    mixed = _fade_mix(new, old, 0.5, 20.0)
+    np.testing.assert_allclose(mixed[0, :, 1], [0.0, 5.0, 10.0, 7.5, 0.0])  # weights 0.5 0.5 0.5 0.25 0
+    assert (mixed[..., [0, 2]] == 0).all()
+    np.testing.assert_allclose(_fade_mix(new, old, 0.5, 0.0), 0.5 * old)  # tau 0: the plain fade
+
+
+def test_a_fade_of_unlike_moments_shows_no_ghost():
+    # a bright square sliding down the frame: the single patch leaves the clip's end for an earlier
+    # moment, where the square is elsewhere. Every change is faded (fade_needed False); with the default
+    # the fade blends only where the two moments are alike (the background), so no output pixel is a
+    # half-bright ghost of the square (measured: 1092 such pixels with plain fades, 0)
+    t, size = 40, 32
+    clip = np.full((t, size, size, 1), 60, np.uint8)
+    for k in range(t):
+        y = 2 + (k * 3) // 5
+        clip[k, y : y + 6, 8:14] = 220
+    one = dict(patch=32, overlap=0, jitter=False, hold=0, handover=0, change_limit=None, fade_needed=False)
+    plain, _ = synthesize_coherent(clip, 80, params=CoherentParams(fade_structure=0.0, **one))
+    default, _ = synthesize_coherent(clip, 80, params=CoherentParams(**one))
+
+    def ghosts(v):
+        return int(((v > 100) & (v < 180)).sum())
+
+    assert ghosts(plain) > 0  # the plain fade shows the square at two places at half brightness
+    assert ghosts(default) == 0
 
 
 def test_a_change_that_stays_under_the_cap_is_cut():
