@@ -66,6 +66,7 @@ import numpy as np
 
 from chaosynth.errors import ParameterError
 from chaosynth.pixels import to_uint8
+from chaosynth.texture.channels import channel_max
 from chaosynth.texture.junction import MIN_KEEP, forecast_mismatch, junction
 from chaosynth.texture.moments import (
     auto_patch,
@@ -458,9 +459,14 @@ def _fade_mix(new: np.ndarray, old: np.ndarray, a: float, tau: float) -> np.ndar
     np.ndarray [shape=new.shape] float32
     """
     if tau > 0:
-        d = np.abs(new - old).max(axis=-1, keepdims=True)
-        w = a * np.clip(2.0 - d / tau, 0.0, 1.0)
-        return new + w * (old - new)
+        diff = old - new
+        t = channel_max(np.abs(diff)) / tau  # float64 (tau is): then 2 - d / tau, clipped and scaled by a, in place
+        np.subtract(2.0, t, out=t)
+        np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
+        t *= a
+        out = t * diff
+        out += new
+        return out
     return (1 - a) * new + a * old
 
 
@@ -613,6 +619,7 @@ def synthesize_coherent(
     labels[:, : start + 1] = np.arange(start + 1)
     out = np.empty((n_new, H, W, C), np.uint8)
     ramps: dict[tuple[int, int], np.ndarray] = {}
+    ramps_c: dict[tuple[int, int], np.ndarray] = {}  # the same over C channels
     fade_from = np.zeros(n_p, np.int64)  # the old track's moment at the current frame
     fade_left = np.zeros(n_p, np.int64)  # frames of cross-fade still to go
     min_back = max(2, T // 8)
@@ -687,7 +694,7 @@ def synthesize_coherent(
                     if fade_left[j] > 0:
                         a = fade_left[j] / (fade + 1.0)
                         cp = _fade_mix(cp, src[int(fade_from[j]) + 1, ys_, xs_].astype(np.float32), a, tau)
-                    d = np.abs(cp - prev_out[ys_, xs_])
+                    d = np.abs(cp - np.ascontiguousarray(prev_out[ys_, xs_]))  # contiguous: 4x faster
                     base_d[j] = float(d.sum() / d.size)  # = d.mean(), without its per-call overhead
             change = float(areas @ base_d) / (H * W)
         # every patch's delay distance to every source moment, and the successors of its nearest ones
@@ -743,7 +750,9 @@ def synthesize_coherent(
                     else:
                         old = canvas[y0:y1:2, x0:x1:2][sub]
                         g2 = src[cand, y0:y1:2, x0:x1:2].astype(np.float32)
-                        cpx = g2[:, sub]
+                        # (take, not g2[:, sub]: a mask over the middle axes returns the candidates
+                        # innermost in memory, which made the mismatch below 3x slower)
+                        cpx = g2.reshape(g2.shape[0], -1, C).take(np.flatnonzero(sub), axis=1)
                     mis = _row_mean((cpx - old[None]) ** 2)
                     cost += p.w_seam * mis / pix_step
                 if k < n_fc and p.w_junction > 0:  # agree with the forecast the output is handed over from
@@ -765,13 +774,15 @@ def synthesize_coherent(
                             cp[~sw_c], src[int(fade_from[i]) + 1, ys_, xs_].astype(np.float32), a, tau
                         )
                     can_fade = fade > 0 and prev + fade <= T - 1 and bool(sw_c.any())
-                    d_c = _row_mean(np.abs(cp - prev_out[ys_, xs_]))
+                    # what the frame showed there, contiguous (a strided operand makes the differences 4x slower)
+                    prev_sub = np.ascontiguousarray(prev_out[ys_, xs_])
+                    d_c = _row_mean(np.abs(cp - prev_sub))
                     est = change + areas[i] / (H * W) * (d_c - base_d[i])
                     fade_c = np.zeros(cand.size, bool)
                     if can_fade:
                         a = fade / (fade + 1.0)
                         cf = _fade_mix(cp[sw_c], src[prev + 1, ys_, xs_].astype(np.float32), a, tau)
-                        d_f = _row_mean(np.abs(cf - prev_out[ys_, xs_]))
+                        d_f = _row_mean(np.abs(cf - prev_sub))
                         est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
                         # fade only where a cut would take the frame's change over the cap (or always)
                         need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
@@ -822,12 +833,15 @@ def synthesize_coherent(
                     feather_err=feather * pix_step,
                     above=not strips,
                 )[..., None]
+                if C > 1:  # the weight repeated over the channels: a broadcast over 3 channels is 2x slower
+                    alpha = np.repeat(alpha, C, axis=-1)
                 canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
                 placed[y0:y1, x0:x1] = True
                 key = (y1 - y0, x1 - x0)
                 if key not in ramps:
                     ramps[key] = feather_weights(key[0], key[1], overlap)
-                soft[y0:y1, x0:x1] += ramps[key] * piece
+                    ramps_c[key] = np.repeat(ramps[key], C, axis=-1)
+                soft[y0:y1, x0:x1] += ramps_c[key] * piece
                 soft_w[y0:y1, x0:x1] += ramps[key]
             feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
             if p.mend and feathered is not None:  # straight steps left at the patches' far ends

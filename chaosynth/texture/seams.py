@@ -17,6 +17,8 @@ from functools import lru_cache
 
 import numpy as np
 
+from chaosynth.texture.channels import channel_mean, channel_sum
+
 __all__ = ["blur_matrix", "cut_mask", "feather_weights", "mend_lines", "min_cut", "smooth_cut"]
 
 
@@ -162,7 +164,7 @@ def cut_mask(
 def _sq_err(new: np.ndarray, old: np.ndarray) -> np.ndarray:
     """Squared difference summed over the channels [shape=(h, w)]."""
     d = (new - old) ** 2
-    return d[..., 0] if d.shape[-1] == 1 else d.sum(axis=-1)
+    return channel_sum(d)
 
 
 def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
@@ -249,7 +251,7 @@ def _mend_columns(c: np.ndarray, s: np.ndarray, lines: list[int], half: int, rat
         return
 
     def steps(at: np.ndarray) -> np.ndarray:  # the step between columns at - 1 and at, per row
-        return np.abs(c[:, at] - c[:, at - 1]).mean(axis=-1)
+        return channel_mean(np.abs(c[:, at] - c[:, at - 1]))
 
     step, beside = steps(xs), 0.5 * (steps(xs - 1) + steps(xs + 1))
     bad = (step > ratio * beside + floor).astype(np.float32)
