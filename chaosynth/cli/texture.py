@@ -29,6 +29,10 @@ TEXTURE_METHOD = presets.TEXTURE_METHOD
 MIN_FRAMES = presets.TEXTURE_MIN_FRAMES
 
 
+def _no_op() -> None:
+    """The closer when no executor was started."""
+
+
 def default_output(inp: Path) -> Path:
     """The default output path beside ``inp``: ``<dir>.synth`` for a folder, else ``<stem>.synth<suffix>``."""
     if inp.is_dir():
@@ -92,7 +96,7 @@ def command(
     from chaosynth.io.atomic import check_output
     from chaosynth.io.video import VideoWriter, output_kind, read_video
     from chaosynth.parallel import make_executor
-    from chaosynth.texture.pipeline import synthesize_texture
+    from chaosynth.texture.pipeline import synthesize_texture, uses_workers
 
     t_start = time.perf_counter()
     inp = Path(input)
@@ -124,7 +128,8 @@ def command(
         quiet,
     )
     t_read = time.perf_counter()
-    executor, close = make_executor(jobs, scheduler)
+    # a named scheduler is always connected to (a wrong address fails here, whatever the method)
+    executor, close = make_executor(jobs, scheduler) if (scheduler or uses_workers(params)) else (None, _no_op)
     bar = Progress("frames" if params.method == "coherent" else "patches", quiet)
     try:
         new, stats = synthesize_texture(

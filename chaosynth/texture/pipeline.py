@@ -171,6 +171,17 @@ def _hist_summary(hist: list[int]) -> dict:
     }
 
 
+def uses_workers(params: PredictParams) -> bool:
+    """Whether :func:`synthesize_texture` hands work to its ``executor`` with these ``params``.
+
+    Only the per-patch kernel method does; the coherent renderer and the
+    baselines run in the calling process, so a caller need not start a pool
+    for them (on a 64x64 clip the pool's start and shut-down were 0.1 of the
+    command's 3 s).
+    """
+    return params.method == "kernel"
+
+
 def synthesize_texture(
     frames: np.ndarray,
     n_new: int,

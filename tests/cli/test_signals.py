@@ -63,6 +63,8 @@ def _start(clip, out):
             "chaosynth.cli.main",
             "texture",
             str(clip),
+            "--method",
+            "kernel",  # the method that runs in worker processes (the coherent renderer starts none)
             "-n",
             "100000",
             "-j",
