@@ -92,7 +92,11 @@ def _start(clip, out):
         time.sleep(0.05)
     time.sleep(0.3)  # into the patches
     workers = _children(proc.pid)
-    assert len(workers) >= 2 and proc.poll() is None, "".join(lines)
+    if not (len(workers) >= 2 and proc.poll() is None):
+        if proc.poll() is None:  # no runaway command left behind (it was asked for 100000 frames)
+            os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        pytest.fail(f"expected a running command with 2 workers, got {len(workers)}: {''.join(lines)}")
     return proc, workers, lines
 
 
