@@ -170,7 +170,7 @@ def _sq_err(new: np.ndarray, old: np.ndarray) -> np.ndarray:
 def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
     """Weight of the new patch [shape=(rows, n)] across a band ``err`` [shape=(rows, width)] cut by ``cutter``."""
     cut = cutter(err)
-    step = (np.arange(n)[None, :] > cut[:, None]).astype(np.float32)
+    step = _steps(n)[cut + 1]  # = (np.arange(n)[None, :] > cut[:, None]).astype(np.float32), one gather
     if thr <= 0:
         return step
     import cv2
@@ -182,6 +182,15 @@ def _band(err: np.ndarray, cutter, n: int, thr: float) -> np.ndarray:
     # a band over the whole patch (a sliver at the frame's edge) keeps what is placed instead
     ramp = np.minimum((np.arange(n, dtype=np.float32) + 0.5) / err.shape[1], 1.0)[None, :] if err.shape[1] < n else 0.0
     return (1 - f) * step + f * ramp
+
+
+@lru_cache(maxsize=64)
+def _steps(n: int) -> np.ndarray:
+    """Row ``j`` [shape=(n + 1, n)] float32: 1 beyond column ``j - 1``, 0 up to it (the cut at ``j - 1``)."""
+    steps = np.arange(n)[None, :] > np.arange(-1, n)[:, None]
+    steps = steps.astype(np.float32)
+    steps.flags.writeable = False
+    return steps
 
 
 def _leading(flags: np.ndarray) -> int:
