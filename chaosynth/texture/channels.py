@@ -41,7 +41,7 @@ def channel_max(x: np.ndarray) -> np.ndarray:
     """``x.max(axis=-1, keepdims=True)`` [shape=x.shape[:-1] + (1,)]; with one channel, ``x`` itself."""
     if x.shape[-1] == 1:
         return x
-    m = np.maximum(x[..., 0], x[..., 1])
+    m = np.maximum(x[..., 0:1], x[..., 1:2])
     for c in range(2, x.shape[-1]):
-        np.maximum(m, x[..., c], out=m)
-    return m[..., None]
+        m = np.maximum(m, x[..., c : c + 1])  # (not out=m: slower on these small arrays)
+    return m

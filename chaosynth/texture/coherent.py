@@ -464,6 +464,8 @@ def _fade_mix(new: np.ndarray, old: np.ndarray, a: float, tau: float) -> np.ndar
         np.subtract(2.0, t, out=t)
         np.minimum(np.maximum(t, 0.0, out=t), 1.0, out=t)
         t *= a
+        if t.shape[-1] != diff.shape[-1]:  # over the channels: a broadcast over 3 channels is 2x slower
+            t = np.repeat(t, diff.shape[-1], axis=-1)
         out = t * diff
         out += new
         return out
