@@ -4,8 +4,8 @@ Each row runs the command as a user would, in a fresh process from a scratch fol
 ``python -m chaosynth.cli.main texture IN --frames N [--gray] -o OUT.mkv -q``, with
 this tree on ``PYTHONPATH``.  Wall time is the best of ``--repeat`` runs (the machine's
 speed varies from hour to hour; BENCHMARKS.md, "Speed (coherent)"); peak memory is the
-largest RSS of the command's process tree, sampled every 0.1 s (the renderer runs in
-the command's own process).
+larger of the command's own peak RSS (``wait4``) and the summed RSS of its process tree,
+sampled every 0.1 s (the coherent renderer runs in the command's own process).
 
 Run: ``.venv/bin/python benchmarks/bench_speed.py [--quick] [--repeat 3]`` (also in
 ``make bench``).  Needs ../shared/data/dynamic-textures; ``--quick``: the 64x64 clip only.
@@ -65,10 +65,16 @@ def run_once(inp: Path, opts: list[str], folder: Path) -> tuple[float, float, in
     t0 = time.perf_counter()
     proc = subprocess.Popen(cmd, cwd=folder, env=env)  # not the repository: python -m puts the cwd first
     peak = 0
-    while proc.poll() is None:
+    while True:
+        done, status, usage = os.wait4(proc.pid, os.WNOHANG)
+        if done:
+            break
         peak = max(peak, sum(_rss(q) for q in _tree(proc.pid)))
         time.sleep(0.1)
-    return time.perf_counter() - t0, peak / 1e6, proc.returncode
+    wall = time.perf_counter() - t0
+    # the sampled tree misses a short peak; wait4 gives the command's own largest RSS exactly (KB on Linux)
+    peak = max(peak, usage.ru_maxrss * 1024)
+    return wall, peak / 1e6, os.waitstatus_to_exitcode(status)
 
 
 def main(argv=None) -> int:

@@ -782,15 +782,15 @@ def synthesize_coherent(
                     est = change + areas[i] / (H * W) * (d_c - base_d[i])
                     fade_c = np.zeros(cand.size, bool)
                     if can_fade:
-                        a = fade / (fade + 1.0)
-                        cf = _fade_mix(cp[sw_c], src[prev + 1, ys_, xs_].astype(np.float32), a, tau)
-                        d_f = _row_mean(np.abs(cf - prev_sub))
-                        est_f = change + areas[i] / (H * W) * (d_f - base_d[i])
-                        # fade only where a cut would take the frame's change over the cap (or always)
-                        need = (est[sw_c] > cap) if p.fade_needed else np.ones(d_f.size, bool)
-                        fade_c[sw_c] = need
-                        d_c[sw_c] = np.where(need, d_f, d_c[sw_c])
-                        est[sw_c] = np.where(need, est_f, est[sw_c])
+                        # fade only where a cut would take the frame's change over the cap (or always);
+                        # the faded pixels only for those candidates (often none)
+                        fade_c[sw_c] = (est[sw_c] > cap) if p.fade_needed else True
+                        if fade_c.any():
+                            a = fade / (fade + 1.0)
+                            cf = _fade_mix(cp[fade_c], src[prev + 1, ys_, xs_].astype(np.float32), a, tau)
+                            d_f = _row_mean(np.abs(cf - prev_sub))
+                            est[fade_c] = change + areas[i] / (H * W) * (d_f - base_d[i])
+                            d_c[fade_c] = d_f
                     cost += w_jump * np.maximum(0.0, est - cap) / max(cap, 1e-6)
                 if p.w_cover > 0:
                     # how much more often than its share this patch has shown the candidate's moments
