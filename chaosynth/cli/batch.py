@@ -114,7 +114,7 @@ def process_clip(
     t0 = time.perf_counter()
     clip = read_video(inp, gray=gray)
     t_read = time.perf_counter()
-    bar = Progress(f"{inp.name} patches", quiet)
+    bar = Progress(f"{inp.name} {'frames' if params.method == 'coherent' else 'patches'}", quiet)
     try:
         new, stats = extend_clip(
             clip.frames,
@@ -208,6 +208,7 @@ def command(
     when every clip was done or skipped, 1 when any failed.
     """
     from chaosynth.parallel import make_executor
+    from chaosynth.texture.pipeline import uses_workers
 
     t_start = time.perf_counter()
     src, dst = Path(folder), Path(outdir)
@@ -231,6 +232,8 @@ def command(
 
     executor: cf.Executor | None = None
     close: Callable[[], None] | None = None
+    # workers only for the method that uses them (a named scheduler is always connected to)
+    need_pool = bool(scheduler) or uses_workers(params)
     records: list[dict[str, Any]] = []
     claimed: dict[Path, Path] = {}
     try:
@@ -249,7 +252,7 @@ def command(
                 claimed[key] = inp
                 t0 = time.perf_counter()
                 try:
-                    if executor is None:
+                    if executor is None and need_pool:
                         executor, close = make_executor(jobs, scheduler)
                     rec.update(
                         process_clip(
@@ -270,7 +273,7 @@ def command(
                 except (KeyboardInterrupt, SystemExit):
                     raise
                 except Exception as exc:
-                    if executor is None:  # no executor at all (e.g. dask missing): nothing can run
+                    if executor is None and need_pool:  # no executor at all (e.g. dask missing): nothing can run
                         raise
                     reason = _reason(exc)
                     for prefix in (f"{inp}: ", f"{inp.name}: "):
@@ -278,9 +281,8 @@ def command(
                             reason = reason[len(prefix) :]
                     rec.update(status="failed", reason=reason, seconds=round(time.perf_counter() - t0, 3))
                     cause = exc.__cause__ or exc
-                    if not isinstance(cause, ChaosynthError):
+                    if not isinstance(cause, ChaosynthError) and close is not None:
                         # A crashed worker can leave a process pool broken: start afresh for the next clip.
-                        assert close is not None  # set with the executor
                         close()
                         executor = close = None
             records.append(rec)

@@ -122,3 +122,25 @@ def test_usage_errors_are_one_line(folder, tmp_path):
     assert r.exit_code == 1 and r.output.strip().startswith("Error:") and "nothing matches" in r.output
     r = run(tmp_path / "missing", "-o", tmp_path / "out")
     assert r.exit_code == 1 and r.output.strip().startswith("Error:")
+
+
+def test_worker_pool_started_only_for_the_method_that_uses_it(folder, tmp_path, monkeypatch):
+    import chaosynth.backends as backends
+
+    started = []
+    real = backends.make_executor
+
+    def spy(jobs=None, scheduler=None):
+        started.append(jobs)
+        return real(1, scheduler)
+
+    monkeypatch.setattr(backends, "make_executor", spy)
+    (folder / "broken.avi").unlink()
+    r = run(folder, "-o", tmp_path / "c", "--pattern", "*.avi", "--jobs", 2, "-q")
+    assert r.exit_code == 0, r.output
+    assert started == []  # coherent: in this process, clip after clip
+    made = sorted(p.name for p in (tmp_path / "c").iterdir() if not p.name.startswith("."))
+    assert made == ["a.synth.avi", "b.synth.avi"]
+    r = run(folder, "-o", tmp_path / "k", "--pattern", "*.avi", "--jobs", 2, "--method", "kernel", "-q")
+    assert r.exit_code == 0, r.output
+    assert started == [2]  # one pool, shared by the clips
