@@ -54,3 +54,19 @@ def walk07_positions(skel07, walk07):
     from chaosynth.mocap.skeleton import forward_kinematics
 
     return forward_kinematics(skel07, walk07.values)
+
+
+@pytest.fixture
+def executors_started(monkeypatch) -> list:
+    """The ``jobs`` of every ``make_executor`` call the test makes (each runs in-process instead)."""
+    import chaosynth.backends as backends
+
+    started: list = []
+    real = backends.make_executor
+
+    def spy(jobs=None, scheduler=None):
+        started.append(jobs)
+        return real(1, scheduler)
+
+    monkeypatch.setattr(backends, "make_executor", spy)
+    return started

@@ -124,17 +124,8 @@ def test_usage_errors_are_one_line(folder, tmp_path):
     assert r.exit_code == 1 and r.output.strip().startswith("Error:")
 
 
-def test_worker_pool_started_only_for_the_method_that_uses_it(folder, tmp_path, monkeypatch):
-    import chaosynth.backends as backends
-
-    started = []
-    real = backends.make_executor
-
-    def spy(jobs=None, scheduler=None):
-        started.append(jobs)
-        return real(1, scheduler)
-
-    monkeypatch.setattr(backends, "make_executor", spy)
+def test_worker_pool_started_only_for_the_method_that_uses_it(folder, tmp_path, executors_started):
+    started = executors_started
     (folder / "broken.avi").unlink()
     r = run(folder, "-o", tmp_path / "c", "--pattern", "*.avi", "--jobs", 2, "-q")
     assert r.exit_code == 0, r.output

@@ -204,17 +204,8 @@ def test_default_is_coherent_and_kernel_is_reachable(gray_clip, tmp_path):
     assert json.loads(r.stdout)["method"] == "kernel" and json.loads(r.stdout)["patch"] == 25
 
 
-def test_worker_pool_started_only_for_the_method_that_uses_it(gray_clip, tmp_path, monkeypatch):
-    import chaosynth.backends as backends
-
-    started = []
-    real = backends.make_executor
-
-    def spy(jobs=None, scheduler=None):
-        started.append(jobs)
-        return real(1, scheduler)
-
-    monkeypatch.setattr(backends, "make_executor", spy)
+def test_worker_pool_started_only_for_the_method_that_uses_it(gray_clip, tmp_path, executors_started):
+    started = executors_started
     common = ["--frames", 46, "--jobs", 2, "--patch", 16, "--overlap", 4, "-q"]
     assert run([gray_clip, *common, "-o", tmp_path / "c.avi"]).exit_code == 0  # coherent: in this process
     assert started == []
