@@ -262,14 +262,25 @@ class CoherentParams:
         difference, :func:`chaosynth.metrics.frame_jumps`) by more than this
         percentile of the source's own frame changes.  The frame-change
         budget (``w_jump``) keeps most frames under it by its choices; a frame
-        it lets through is chosen again with the budget :data:`RETRY_JUMP`
-        times stiffer, and if it is still above, it becomes a one-frame
+        it lets through is chosen again with every patch going on along its
+        track (``hold_tracks``; without it, with the budget :data:`RETRY_JUMP`
+        times stiffer), and if it is still above, it becomes a one-frame
         dissolve from the frame before (:func:`limit_change`, the new frame's
         weight at least 0.5) — except where blending two of the clip's
         moments leaves its palette (flames, as for ``fade``): a dissolve of
-        two flame moments showed as a grey haze (flame 320x180, weight 0.76).
+        two flame moments showed as a grey haze (flame 320x180, weight 0.76);
+        there the tries are the stiffer budgets, then the hold.
         Measured at 3x, seed 0 (BENCHMARKS.md): frames above the source's
         99th percentile 25 over 5 clips -> 0.  ``None``: no limit.
+    hold_tracks : bool
+        The second try of a frame above the change limit holds every track:
+        each patch shows its own next moment (one at the clip's end still
+        changes).  A dissolve is a double exposure of two frames, and one
+        dissolve makes the next frame's change larger, so they came in runs:
+        on the full flag at 3x, 50 of 500 frames were dissolved, in runs of up
+        to 9 frames at weights down to 0.69, showing two flags at once; with
+        the hold, 13 (BENCHMARKS.md, "Holding the tracks instead of a
+        dissolve").  ``False``: the stiffer budget, as before.
     strips : bool or None
         Patches of the frame's full height (vertical strips, ``patch`` wide;
         the grid drifts across only), joined by vertical cuts alone.
@@ -319,6 +330,7 @@ class CoherentParams:
     change_limit: float | None = 99.0
     strips: bool | None = None
     fade_structure: float = 2.0
+    hold_tracks: bool = True
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -358,7 +370,7 @@ class CoherentParams:
                 continue
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
-        for name in ("fade_needed", "cover_track", "mend", "strips"):
+        for name in ("fade_needed", "cover_track", "mend", "strips", "hold_tracks"):
             if name in ("cover_track", "strips") and getattr(self, name) is None:
                 continue
             if not isinstance(getattr(self, name), (bool, np.bool_)):
@@ -641,7 +653,7 @@ def synthesize_coherent(
     limited: list[float] = []
     retry = np.isfinite(lim) and p.w_jump > 0
     # where no dissolve may follow (flames), a second, stiffer try
-    retries = RETRY_JUMP if on_palette else RETRY_JUMP + RETRY_JUMP_NO_DISSOLVE
+    retries = (() if p.hold_tracks else RETRY_JUMP) if on_palette else RETRY_JUMP + RETRY_JUMP_NO_DISSOLVE
     retried = 0
     if budget:
         jump_typ = float(np.median(sj))
@@ -710,7 +722,9 @@ def synthesize_coherent(
             next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
         change0 = change if budget else 0.0
         w_jump = p.w_jump
-        for attempt in range(1 + len(retries)):  # a frame that changes too much is chosen again, stiffer
+        n_attempts = 1 + len(retries) + (1 if p.hold_tracks else 0)
+        for attempt in range(n_attempts):  # a frame that changes too much is chosen again, stiffer
+            holding = p.hold_tracks and attempt == len(retries) + 1  # the last try: every track goes on
             rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
             canvas = np.zeros((H, W, C), np.float32)
             soft = np.zeros((H, W, C), np.float32)
@@ -737,6 +751,8 @@ def synthesize_coherent(
                 # no stalls and no short loops: a patch never steps back by less than min_back frames
                 forward = [c for c in cands if c > prev or c < prev - min_back]
                 cand = np.array(sorted(forward or cands), np.int64)
+                if holding and prev + 1 <= last_run:
+                    cand = np.array([prev + 1], np.int64)
                 before = cand - 1
                 trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
                 cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
@@ -858,12 +874,12 @@ def synthesize_coherent(
                 canvas[still] = still_value
             frame = to_uint8(canvas)
             over = bool(np.isfinite(lim)) and _change(frame, prev_frame) > lim
-            if over and retry and attempt < len(retries):
+            if over and retry and attempt < n_attempts - 1:
                 for i, c in undo:  # the frame's choices are taken back
                     cover[i, c] -= 1
                     cover_win[i, max(0, c - r_cov) : c + r_cov + 1] -= 1
                 fade_from, fade_left, switches = saved
-                w_jump = p.w_jump * retries[attempt]
+                w_jump = p.w_jump * retries[attempt] if attempt < len(retries) else p.w_jump
                 retried += attempt == 0
                 continue
             break

@@ -88,6 +88,7 @@ def test_random_noise_video_is_not_replayed():
         dict(change_limit=0),
         dict(change_limit=101.0),
         dict(change_limit=True),
+        dict(hold_tracks=1),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -377,6 +378,21 @@ def test_no_output_frame_changes_more_than_the_source_allows():
     assert (j_free > limit).sum() >= 3  # the cuts jump: measured 6, up to 1.40 times the limit
     assert j_held.max() <= limit
     assert stats["retried_frames"] >= 1 and stats["limited_frames"] >= 1 and stats["limited_weight_min"] >= 0.5
+
+
+def test_holding_the_tracks_replaces_most_dissolves():
+    """A frame above the change limit is tried again with every track going on, before any dissolve."""
+    from chaosynth.metrics import frame_jumps
+
+    clip = _drifting_field(t=80, seed=1, step=3)  # 4 patches; going on along a track moves by one step
+    one = dict(patch=16, overlap=4, hold=0, handover=0)
+    limit = float(np.percentile(frame_jumps(clip), 99))
+    held, st_held = synthesize_coherent(clip, 120, params=CoherentParams(**one))
+    stiff, st_stiff = synthesize_coherent(clip, 120, params=CoherentParams(hold_tracks=False, **one))
+    assert frame_jumps(np.concatenate([clip[-1:], held])).max() <= limit  # the limit still holds
+    assert st_stiff["limited_frames"] >= 3  # the stiffer budget alone leaves dissolves (measured 4)
+    assert st_held["limited_frames"] < st_stiff["limited_frames"]  # measured 1: a patch at the clip's end
+    assert st_held["retried_frames"] >= 1
 
 
 def test_a_clip_that_barely_changes_is_not_dissolved_into_stillness():
