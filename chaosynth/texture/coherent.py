@@ -43,9 +43,10 @@ Here the same ingredients choose *which source moment* each patch shows:
    by a pixel a frame, back and forth over one stride, so that no cut stays
    on one line; pixels no source moment changes are kept exactly;
 5. **limit** — a frame that still changes from the one before by more than
-   the source's 99th-percentile change is chosen again with the budget
-   stiffer and, if still above it, dissolved from the frame before at no
-   less than half weight (:func:`limit_change`; not on flames).
+   the source's 99th-percentile change is chosen again with every track
+   held (each patch shows its own next moment; on flames after two tries
+   with the budget stiffer) and, if still above it, dissolved from the frame
+   before at no less than half weight (:func:`limit_change`; not on flames).
 
 Every output pixel is a source pixel except near cuts, during fades and in
 the rare dissolved frame, so
