@@ -280,8 +280,8 @@ class CoherentParams:
         dissolve makes the next frame's change larger, so they came in runs:
         on the full flag at 3x, 50 of 500 frames were dissolved, in runs of up
         to 9 frames at weights down to 0.69, showing two flags at once; with
-        the hold, 13 (BENCHMARKS.md, "Holding the tracks instead of a
-        dissolve").  ``False``: the stiffer budget, as before.
+        the hold, 17 (13 in grey; BENCHMARKS.md, "Holding the tracks instead
+        of a dissolve").  ``False``: the stiffer budget, as before.
     strips : bool or None
         Patches of the frame's full height (vertical strips, ``patch`` wide;
         the grid drifts across only), joined by vertical cuts alone.
@@ -469,7 +469,9 @@ def _fade_mix(new: np.ndarray, old: np.ndarray, a: float, tau: float) -> np.ndar
 
     Returns
     -------
-    np.ndarray [shape=new.shape] float32
+    np.ndarray [shape=new.shape]
+        float32, or float64 where ``a`` or ``tau`` is a numpy float64 (as in
+        the renderer, whose callers cast back where they store it).
     """
     if tau > 0:
         diff = old - new
@@ -724,7 +726,7 @@ def synthesize_coherent(
         change0 = change if budget else 0.0
         w_jump = p.w_jump
         n_attempts = 1 + len(retries) + (1 if p.hold_tracks else 0)
-        for attempt in range(n_attempts):  # a frame that changes too much is chosen again, stiffer
+        for attempt in range(n_attempts):  # a frame that changes too much is chosen again (stiffer, then held)
             holding = p.hold_tracks and attempt == len(retries) + 1  # the last try: every track goes on
             rng = np.random.default_rng([int(p.seed) & 0xFFFFFFFF, k])
             canvas = np.zeros((H, W, C), np.float32)
