@@ -19,7 +19,8 @@ Here the same ingredients choose *which source moment* each patch shows:
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
    + w_share * [too much of the frame already shows it] + w_jump * [the
    frame's change above its cap] + w_cover * [the patch has shown it more
-   often than its share]`` less a seeded Gumbel draw
+   often than its share] + w_drift * [its brightness, while the recent
+   output frames drift from the clip's mean]`` less a seeded Gumbel draw
    (``temperature``): the transition term is the delay-space distance of the
    candidate's predecessor to the history (zero when the patch continues its
    track), the mismatch is the squared difference with what is already
@@ -282,6 +283,30 @@ class CoherentParams:
         to 9 frames at weights down to 0.69, showing two flags at once; with
         the hold, 17 (13 in grey; BENCHMARKS.md, "Holding the tracks instead
         of a dissolve").  ``False``: the stiffer budget, as before.
+    w_drift, drift_tol : float
+        Holds the output's slow brightness near the clip's.  The mean
+        brightness of the output's last frames (at most ``T // 4``, the
+        appearance bench's drift window), this one included as predicted
+        (every patch going on along its track, corrected by each choice
+        made), differs from the clip's mean by ``dev`` source sigmas
+        (:func:`chaosynth.metrics.temporal_sigma`), eased in over the first
+        window: the frames' summed deviation over the window, times the
+        share of the window shown.  Beyond ``drift_tol`` a candidate whose
+        moment changes its patch's mean brightness by ``dm`` sigmas from
+        its track's next moment costs ``w_drift * dev * dm``: a darker
+        moment is cheaper while the recent frames are too bright, and the
+        reverse.  Without it the tracks wander through the clip's bright and
+        dark stretches together (windowed mean drift at 3x, the bar 0.25:
+        fire5 0.42-0.48 over seeds 0-5, its source's own windows 0.45; the
+        boiling-water crop 0.24-0.39 over seeds 0-2, its source's 0.26);
+        with it 0.14-0.24 over seeds 0-7 and 0.15-0.17, fire5's seam score
+        1.06-1.09 -> 1.13-1.16 (BENCHMARKS.md, "Holding the slow
+        brightness").  Within ``drift_tol`` nothing: with no band the term
+        biased every choice towards moments of middling brightness, and on
+        the flag crop, whose brightness follows where its stripe's edge is,
+        it held the edge near its middle row (seam score at seed 0 1.09 ->
+        1.27, all of it from the moments shown, none from the joins).
+        ``w_drift`` 0 = off.
     strips : bool or None
         Patches of the frame's full height (vertical strips, ``patch`` wide;
         the grid drifts across only), joined by vertical cuts alone.
@@ -332,6 +357,8 @@ class CoherentParams:
     strips: bool | None = None
     fade_structure: float = 2.0
     hold_tracks: bool = True
+    w_drift: float = 20.0
+    drift_tol: float = 0.15
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -365,6 +392,8 @@ class CoherentParams:
             "feather",
             "w_cover",
             "fade_structure",
+            "w_drift",
+            "drift_tol",
         ):
             v = getattr(self, name)
             if v is None and name == "feather":
@@ -632,6 +661,19 @@ def synthesize_coherent(
     pix_step = max(float(np.median(np.concatenate([mean_sq_steps(a) for a in range(0, T - 1, 16)]))), 1e-6)
     tau = float(p.fade_structure) * np.sqrt(pix_step)  # no fade where two moments differ by 2 tau
     left_of, top_of = _neighbour_index(base, ys, xs)
+    drifting = p.w_drift > 0
+    if drifting:  # each patch's mean brightness at every moment (on its home box), and the clip's
+        from chaosynth.metrics.variability import temporal_sigma
+
+        bright = np.zeros((n_p, T))
+        for i, (y0, y1, x0, x1) in enumerate(home):
+            if y1 > y0 and x1 > x0:
+                bright[i] = _row_mean(src[:, y0:y1, x0:x1])
+        mu_clip = float(_row_mean(src).mean())
+        sigma_clip = max(temporal_sigma(src), 1e-6)
+        bright /= sigma_clip
+        window = max(2, T // 4)  # the frames whose mean is held (the appearance bench's drift window)
+        shown_mean = np.zeros(n_new)
     labels = np.zeros((n_p, start + 1 + n_new), np.int64)
     labels[:, : start + 1] = np.arange(start + 1)
     out = np.empty((n_new, H, W, C), np.uint8)
@@ -724,6 +766,11 @@ def synthesize_coherent(
         else:
             next_all = np.broadcast_to(full[:n_sel] + 1, (n_p, n_sel))
         change0 = change if budget else 0.0
+        if drifting:  # the output's last frames (at most window - 1), and this one with every patch going on
+            trail = float(shown_mean[max(0, k - window + 1) : k].sum())
+            n_trail = 1 + min(k, window - 1)
+            going_on = np.minimum(labels[:, now] + 1, T - 1)
+            shade0 = float(areas @ bright[patch_ids, going_on]) / (H * W)  # this frame's mean, in sigmas
         w_jump = p.w_jump
         n_attempts = 1 + len(retries) + (1 if p.hold_tracks else 0)
         for attempt in range(n_attempts):  # a frame that changes too much is chosen again (stiffer, then held)
@@ -735,6 +782,8 @@ def synthesize_coherent(
             placed = np.zeros((H, W), bool)
             if budget:
                 change = change0
+            if drifting:
+                shade = shade0
             undo: list[tuple[int, int]] = []
             saved = (fade_from.copy(), fade_left.copy(), switches)
             for i, (y0, y1, x0, x1) in enumerate(boxes):
@@ -817,6 +866,12 @@ def synthesize_coherent(
                     own = cover[i, np.minimum(cand, T)] if p.cover_track else 0.0
                     win = np.where(cand == prev + 1, own, win)  # its own track: that moment
                     cost += p.w_cover * np.maximum(0.0, win - (k + 1) / n_valid)
+                if drifting:  # darker while the recent frames are too bright, and the reverse
+                    # their summed deviation from the clip's mean over the window, eased in over the first
+                    # window (a junction whose last source frames are bright is not darkened at once)
+                    dev = (trail / sigma_clip + shade - n_trail * mu_clip / sigma_clip) * n_trail / window**2
+                    if abs(dev) > p.drift_tol:  # (within it the term would bias every choice: see w_drift)
+                        cost += p.w_drift * dev * (bright[i, cand] - bright[i, going_on[i]])
                 if p.temperature > 0:
                     cost -= p.temperature * rng.gumbel(size=cost.size)
                 ci = int(np.argmin(cost))
@@ -827,6 +882,8 @@ def synthesize_coherent(
                 else:
                     do_fade = True
                 labels[i, now + 1] = c
+                if drifting:
+                    shade += areas[i] / (H * W) * (bright[i, min(c, T - 1)] - bright[i, going_on[i]])
                 undo.append((i, c))
                 cover[i, c] += 1
                 cover_win[i, max(0, c - r_cov) : c + r_cov + 1] += 1
@@ -887,6 +944,8 @@ def synthesize_coherent(
                 continue
             break
         out[k] = frame
+        if drifting:
+            shown_mean[k] = _row_mean(frame[None])[0]
         if over and on_palette:  # a dissolve of two flame moments leaves the palette
             w = limit_change(out[k], canvas, prev_frame, lim)
             if w < 1.0:

@@ -89,6 +89,9 @@ def test_random_noise_video_is_not_replayed():
         dict(change_limit=101.0),
         dict(change_limit=True),
         dict(hold_tracks=1),
+        dict(w_drift=-1.0),
+        dict(w_drift=float("nan")),
+        dict(drift_tol=-0.1),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -281,7 +284,7 @@ def test_a_change_that_stays_under_the_cap_is_cut():
     clip = rng.integers(88, 168, size=(48, 32, 32, 1)).astype(np.int64)
     clip[::6] += 80
     clip = clip.astype(np.uint8)
-    one = dict(patch=32, overlap=0, jitter=False)
+    one = dict(patch=32, overlap=0, jitter=False, w_drift=0.0)  # (the drift term steers away from the flashes)
     needed, _ = synthesize_coherent(clip, 160, params=CoherentParams(**one))
     always, _ = synthesize_coherent(clip, 160, params=CoherentParams(fade_needed=False, **one))
     blends_needed = sum(not _in_source(f, clip) for f in needed)
@@ -293,7 +296,7 @@ def test_each_patch_uses_the_clip_evenly():
     """Even use of the clip, known by construction: half the output resembles the clip's first half."""
     clip = blurred_noise(48, 32, 3)
     clip[12:24] = clip[0:12]  # the first 12 frames twice: a stretch that loops back cheaply
-    settings = dict(patch=16, overlap=6, hold=0, handover=0)
+    settings = dict(patch=16, overlap=6, hold=0, handover=0, w_drift=0.0)  # the coverage cost alone
     share, most = {}, {}
     for key, extra in (("off", dict(w_cover=0.0)), ("track", dict(cover_track=True)), ("default", {})):
         new, stats = synthesize_coherent(clip, 192, params=CoherentParams(**extra, **settings))
@@ -385,7 +388,7 @@ def test_holding_the_tracks_replaces_most_dissolves():
     from chaosynth.metrics import frame_jumps
 
     clip = _drifting_field(t=80, seed=1, step=3)  # 4 patches; going on along a track moves by one step
-    one = dict(patch=16, overlap=4, hold=0, handover=0)
+    one = dict(patch=16, overlap=4, hold=0, handover=0, w_drift=0.0)  # the tries alone
     limit = float(np.percentile(frame_jumps(clip), 99))
     held, st_held = synthesize_coherent(clip, 120, params=CoherentParams(**one))
     stiff, st_stiff = synthesize_coherent(clip, 120, params=CoherentParams(hold_tracks=False, **one))
@@ -435,11 +438,12 @@ def test_strips_span_the_height_and_leave_no_horizontal_join():
     clip[:] = clip[:, :1]  # every row the same
     strips, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=True))
     assert stats["strips"] and stats["patch_height"] == 48 and stats["patch"] == 16
-    # every frame, the junction's and the slivers at the frame's edge included (no top band is cut in them)
-    assert np.array_equal(strips, np.broadcast_to(strips[:, :1], strips.shape))
+    # every frame, the junction's and the slivers at the frame's edge included (no top band is cut in them);
+    # within a level: the brightness correction's float blur can round the top and bottom rows the other way
+    assert np.abs(strips.astype(int) - strips[:, :1]).max() <= 1
     squares, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=False))
     assert not stats["strips"] and stats["patch_height"] == 16
-    assert not np.array_equal(squares, np.broadcast_to(squares[:, :1], squares.shape))
+    assert np.abs(squares.astype(int) - squares[:, :1]).max() > 10
 
 
 def test_strip_spans_merge_slivers_at_the_edges():
@@ -452,3 +456,46 @@ def test_strip_spans_merge_slivers_at_the_edges():
     assert _strip_spans(starts, 59, 26, 192) == [(0, 0), (0, 70), (48, 107), (85, 144), (122, 192), (192, 192)]
     # offset 36: the first adds 1 px (merged), the last 21 px (kept)
     assert _strip_spans(starts, 59, 36, 192) == [(0, 0), (0, 60), (38, 97), (75, 134), (112, 171), (134, 192)]
+
+
+def _flickering_noise(t=80, size=48, seed=0, amp=40):
+    """Blurred AR(1) noise whose whole frame brightens and darkens once over the clip (amplitude ``amp``)."""
+    import cv2
+
+    rng = np.random.default_rng(seed)
+    z = rng.standard_normal((size, size))
+    f = np.empty((t, size, size))
+    for i in range(t):
+        z = 0.7 * z + 0.7 * rng.standard_normal((size, size))
+        f[i] = cv2.GaussianBlur(z, (0, 0), 2)
+    f = 127 + 60 * f / f.std() + amp * np.sin(2 * np.pi * np.arange(t) / t)[:, None, None]
+    return np.clip(np.rint(f), 0, 255).astype(np.uint8)[..., None]
+
+
+@pytest.mark.parametrize("seed", [0, 2])
+def test_the_drift_term_holds_the_slow_brightness_near_the_clips(seed):
+    """Tracks wandering through the clip's bright and dark halves together drift; the term pulls them back."""
+    from chaosynth.metrics import windowed_mean_drift
+
+    clip = _flickering_noise(seed=seed)
+    one = dict(patch=16, overlap=4)
+    free, _ = synthesize_coherent(clip, 160, params=CoherentParams(w_drift=0.0, **one))
+    held, _ = synthesize_coherent(clip, 160, params=CoherentParams(**one))
+    firm, _ = synthesize_coherent(clip, 160, params=CoherentParams(w_drift=40.0, **one))
+    d_free, d_held, d_firm = (windowed_mean_drift(clip, v, 20) for v in (free, held, firm))  # window T // 4
+    assert d_free.max() > 0.4  # measured 0.50 and 0.49
+    # the mean window's drift, measured: 0.354 -> 0.282 (default) -> 0.253 (40); 0.386 -> 0.294 -> 0.242
+    assert d_held.mean() < 0.85 * d_free.mean()
+    assert d_firm.mean() < 0.75 * d_free.mean()
+    assert d_held.max() < d_free.max() and d_firm.max() < d_free.max()
+
+
+def test_the_drift_term_leaves_a_clip_without_slow_drift_alone():
+    """Within ``drift_tol`` the term does nothing: the same bytes as without it (it would bias every choice)."""
+    clip = _flickering_noise(seed=0, amp=0)  # windowed drift 0.07 without the term
+    one = dict(patch=16, overlap=4)
+    free, _ = synthesize_coherent(clip, 160, params=CoherentParams(w_drift=0.0, **one))
+    held, _ = synthesize_coherent(clip, 160, params=CoherentParams(**one))
+    assert np.array_equal(free, held)
+    always, _ = synthesize_coherent(clip, 160, params=CoherentParams(drift_tol=0.0, **one))
+    assert not np.array_equal(free, always)  # with no band the term acts on every frame
