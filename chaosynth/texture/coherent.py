@@ -944,12 +944,12 @@ def synthesize_coherent(
                 continue
             break
         out[k] = frame
-        if drifting:
-            shown_mean[k] = _row_mean(frame[None])[0]
         if over and on_palette:  # a dissolve of two flame moments leaves the palette
             w = limit_change(out[k], canvas, prev_frame, lim)
             if w < 1.0:
                 limited.append(w)
+        if drifting:  # the frame as shown (dissolved or not)
+            shown_mean[k] = _row_mean(out[k][None])[0]
         moments[k] = np.unique(labels[:, now + 1]).size
         if on_progress:
             on_progress(k + 1, n_new)
