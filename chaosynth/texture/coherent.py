@@ -122,7 +122,17 @@ class CoherentParams:
         Block size of the patch states; ``None``: ``max(4, patch // 8)``, so a
         state holds at most about 8 x 8 blocks whatever the patch size.
     neighbours : int
-        Nearest source moments proposed per patch and frame.
+        The kernel model's neighbour count N_n (the texture command's
+        ``--neighbours``); ``widen`` times as many nearest source moments
+        are proposed per patch and frame.
+    widen : int
+        Proposals per neighbour.  The proposals are the successors of the
+        patch's nearest moments in delay space, and more of them give more
+        ways to agree with the patches already placed: at 3x, seed 0, 16
+        proposals instead of 8 took the seam score of goldenlines 1.21 ->
+        1.14 (seeds 1 and 2: 1.19 / 1.21 -> 1.12 / 1.13), the flame crop 1.33
+        -> 1.25 (1.34 / 1.34 -> 1.23 / 1.29), the flame 320x180 1.16 -> 1.10
+        and the tree 1.16 -> 1.10 (BENCHMARKS.md, "Twice the proposals").
     w_pred, w_seam, w_switch, w_share : float
         Weights of the transition, overlap-mismatch, leaving-the-track and
         over-shared-moment costs (each term is divided by its typical size).
@@ -325,6 +335,7 @@ class CoherentParams:
     overlap: int | None = None
     factor: int | None = None
     neighbours: int = 8
+    widen: int = 2
     w_pred: float = 1.0
     w_seam: float = 6.0
     w_switch: float = 0.3
@@ -369,7 +380,7 @@ class CoherentParams:
             raise ParameterError(f"overlap: expected an integer >= 0 or None, got {self.overlap!r}")
         if self.patch is not None and self.overlap is not None and self.overlap >= self.patch:
             raise ParameterError(f"overlap: must be smaller than patch {self.patch}, got {self.overlap}")
-        for name in ("factor", "neighbours"):
+        for name in ("factor", "neighbours", "widen"):
             v = getattr(self, name)
             if name == "factor" and v is None:
                 continue
@@ -687,7 +698,7 @@ def synthesize_coherent(
     still_value = frames[0][still].astype(np.float32)
     # a track leaves the clip early enough to cross-fade from its last frames
     last_run = max(lo + 1, T - 1 - int(fade))
-    kk = min(p.neighbours, n_sel)
+    kk = min(p.neighbours * p.widen, n_sel)  # moments proposed per patch and frame
     budget = p.w_jump > 0 or (p.fade_needed and fade > 0)
     if budget or p.change_limit is not None:
         from chaosynth.metrics.jumps import frame_jumps

@@ -75,6 +75,7 @@ def test_random_noise_video_is_not_replayed():
         dict(w_seam=-1),
         dict(share_cap=1.0),
         dict(neighbours=0),
+        dict(widen=0),
         dict(lag=True),
         dict(soften=float("nan")),
         dict(w_jump=-1),
@@ -388,7 +389,8 @@ def test_holding_the_tracks_replaces_most_dissolves():
     from chaosynth.metrics import frame_jumps
 
     clip = _drifting_field(t=80, seed=1, step=3)  # 4 patches; going on along a track moves by one step
-    one = dict(patch=16, overlap=4, hold=0, handover=0, w_drift=0.0)  # the tries alone
+    # the tries alone; with 8 moments to choose from, the stiffer budget cannot avoid the dissolves
+    one = dict(patch=16, overlap=4, hold=0, handover=0, w_drift=0.0, widen=1)
     limit = float(np.percentile(frame_jumps(clip), 99))
     held, st_held = synthesize_coherent(clip, 120, params=CoherentParams(**one))
     stiff, st_stiff = synthesize_coherent(clip, 120, params=CoherentParams(hold_tracks=False, **one))
@@ -499,3 +501,15 @@ def test_the_drift_term_leaves_a_clip_without_slow_drift_alone():
     assert np.array_equal(free, held)
     always, _ = synthesize_coherent(clip, 160, params=CoherentParams(drift_tol=0.0, **one))
     assert not np.array_equal(free, always)  # with no band the term acts on every frame
+
+
+def test_widen_multiplies_the_moments_proposed():
+    """``widen`` proposals per neighbour: 8 neighbours widened twice propose what 16 neighbours do."""
+    clip = travelling_wave(t=48, size=32)
+    one = dict(patch=16, overlap=4)
+    a, sa = synthesize_coherent(clip, 30, params=CoherentParams(neighbours=8, widen=2, **one))
+    b, _ = synthesize_coherent(clip, 30, params=CoherentParams(neighbours=16, widen=1, **one))
+    c, _ = synthesize_coherent(clip, 30, params=CoherentParams(neighbours=8, widen=1, **one))
+    assert np.array_equal(a, b)
+    assert sa["settings"]["widen"] == 2 and sa["settings"]["neighbours"] == 8
+    assert not np.array_equal(a, c)
