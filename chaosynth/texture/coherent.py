@@ -11,9 +11,10 @@ Here the same ingredients choose *which source moment* each patch shows:
    (:func:`chaosynth.texture.moments.patch_distance_tables`), delay-embedded
    with the clip's own lag and dimension (mutual information and false
    nearest neighbours on its leading principal components);
-2. **neighbours** — for every output frame and patch, the ``neighbours``
-   source moments whose delay vectors are nearest to the patch's own history
-   (what it has shown so far): the Nadaraya-Watson neighbour set;
+2. **neighbours** — for every output frame and patch, the ``widen *
+   neighbours`` source moments whose delay vectors are nearest to the patch's
+   own history (what it has shown so far): twice the Nadaraya-Watson
+   neighbour set by default;
 3. **choice** — among their successors, the patch's own next moment and the
    moments its left and upper neighbours just took, the one of least
    ``w_pred * transition + w_seam * mismatch + w_switch * [not continuing]
@@ -310,8 +311,8 @@ class CoherentParams:
         fire5 0.42-0.48 over seeds 0-5, its source's own windows 0.45; the
         boiling-water crop 0.24-0.39 over seeds 0-2, its source's 0.26);
         with it 0.14-0.24 over seeds 0-7 and 0.15-0.17, fire5's seam score
-        1.06-1.09 -> 1.13-1.16 (BENCHMARKS.md, "Holding the slow
-        brightness").  Within ``drift_tol`` nothing: with no band the term
+        1.06-1.09 -> 1.13-1.16 (with 8 proposals, before ``widen``;
+        BENCHMARKS.md, "Holding the slow brightness").  Within ``drift_tol`` nothing: with no band the term
         biased every choice towards moments of middling brightness, and on
         the flag crop, whose brightness follows where its stripe's edge is,
         it held the edge near its middle row (seam score at seed 0 1.09 ->
