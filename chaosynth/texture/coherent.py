@@ -806,17 +806,18 @@ def synthesize_coherent(
                     continue
                 Di = D[i]
                 dq = dq_all[i]
-                cands = set(next_all[i].tolist())
-                if prev + 1 <= last_run:
-                    cands.add(prev + 1)
-                for q in (left_of[i], top_of[i]):
-                    if q >= 0:
-                        cands.add(int(labels[q, now + 1]))
-                # no stalls and no short loops: a patch never steps back by less than min_back frames
-                forward = [c for c in cands if c > prev or c < prev - min_back]
-                cand = np.array(sorted(forward or cands), np.int64)
-                if holding and prev + 1 <= last_run:
+                if holding and prev + 1 <= last_run:  # the held try: the track goes on
                     cand = np.array([prev + 1], np.int64)
+                else:
+                    cands = set(next_all[i].tolist())
+                    if prev + 1 <= last_run:
+                        cands.add(prev + 1)
+                    for q in (left_of[i], top_of[i]):
+                        if q >= 0:
+                            cands.add(int(labels[q, now + 1]))
+                    # no stalls and no short loops: a patch never steps back by less than min_back frames
+                    forward = [c for c in cands if c > prev or c < prev - min_back]
+                    cand = np.array(sorted(forward or cands), np.int64)
                 before = cand - 1
                 trans = np.where(before >= lo, dq[np.maximum(before - lo, 0)], Di[prev, np.maximum(before, 0)] * dim)
                 cost = p.w_pred * trans / steps[i] + p.w_switch * (cand != prev + 1)
@@ -895,7 +896,7 @@ def synthesize_coherent(
                     do_fade = True
                 labels[i, now + 1] = c
                 if drifting:
-                    shade += areas[i] / (H * W) * (bright[i, min(c, T - 1)] - bright[i, going_on[i]])
+                    shade += areas[i] / (H * W) * (bright[i, c] - bright[i, going_on[i]])
                 undo.append((i, c))
                 cover[i, c] += 1
                 cover_win[i, max(0, c - r_cov) : c + r_cov + 1] += 1
