@@ -440,9 +440,8 @@ def test_strips_span_the_height_and_leave_no_horizontal_join():
     clip[:] = clip[:, :1]  # every row the same
     strips, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=True))
     assert stats["strips"] and stats["patch_height"] == 48 and stats["patch"] == 16
-    # every frame, the junction's and the slivers at the frame's edge included (no top band is cut in them);
-    # within a level: the brightness correction's float blur can round the top and bottom rows the other way
-    assert np.abs(strips.astype(int) - strips[:, :1]).max() <= 1
+    # every frame, the junction's and the slivers at the frame's edge included (no top band is cut in them)
+    assert np.array_equal(strips, np.broadcast_to(strips[:, :1], strips.shape))
     squares, stats = synthesize_coherent(clip, 30, params=CoherentParams(patch=16, overlap=6, strips=False))
     assert not stats["strips"] and stats["patch_height"] == 16
     assert np.abs(squares.astype(int) - squares[:, :1]).max() > 10
