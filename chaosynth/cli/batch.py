@@ -108,13 +108,14 @@ def process_clip(
     jobs: int | None = None,
 ) -> dict:
     """Read, extend and write one clip; returns the summary of ``texture --json``."""
+    from chaosynth.cli.common import progress_unit
     from chaosynth.io.video import VideoWriter, read_video
     from chaosynth.texture.extend import extend_clip
 
     t0 = time.perf_counter()
     clip = read_video(inp, gray=gray)
     t_read = time.perf_counter()
-    bar = Progress(f"{inp.name} {'frames' if params.method == 'coherent' else 'patches'}", quiet)
+    bar = Progress(f"{inp.name} {progress_unit(params)}", quiet)
     try:
         new, stats = extend_clip(
             clip.frames,
@@ -207,8 +208,8 @@ def command(
     count.  Clips whose output exists are skipped unless --force.  Exit code 0
     when every clip was done or skipped, 1 when any failed.
     """
+    from chaosynth.cli.common import needs_executor
     from chaosynth.parallel import make_executor
-    from chaosynth.texture.pipeline import uses_workers
 
     t_start = time.perf_counter()
     src, dst = Path(folder), Path(outdir)
@@ -232,8 +233,7 @@ def command(
 
     executor: cf.Executor | None = None
     close: Callable[[], None] | None = None
-    # workers only for the method that uses them (a named scheduler is always connected to)
-    need_pool = bool(scheduler) or uses_workers(params)
+    need_pool = needs_executor(params, scheduler)
     records: list[dict[str, Any]] = []
     claimed: dict[Path, Path] = {}
     try:

@@ -1,7 +1,9 @@
 """What several commands share.
 
 Which kind an input is, where its skeleton is, reading a series for a model,
-and the series commands' lag/dimension selection (``--select``, ``--tune-kh``).
+the series commands' lag/dimension selection (``--select``, ``--tune-kh``), and
+what the texture commands start and count for a method (a worker pool, the
+progress bar's unit).
 
 Command modules (``cli/<command>.py``) import from here and from :mod:`chaosynth.cli.options`, never from
 each other (``tests/test_layers.py`` checks it).
@@ -23,12 +25,28 @@ from chaosynth.errors import InputError
 if TYPE_CHECKING:
     from chaosynth.embedding.skill import SkillSelection
     from chaosynth.io.series import Series
+    from chaosynth.params import PredictParams
 
-__all__ = ["VIDEO_SUFFIXES", "find_skeleton", "input_kind", "is_video", "load_for_model", "resolve_select",
-           "select_option", "selection_line", "tune_kh_option"]  # fmt: skip
+__all__ = ["VIDEO_SUFFIXES", "find_skeleton", "input_kind", "is_video", "load_for_model", "needs_executor",
+           "progress_unit", "resolve_select", "select_option", "selection_line", "tune_kh_option"]  # fmt: skip
 
 #: Suffixes read as videos (a folder is a PNG sequence).
 VIDEO_SUFFIXES = (".avi", ".mp4", ".mkv", ".mov", ".gif", ".webm")
+
+
+def needs_executor(params: PredictParams, scheduler: str | None) -> bool:
+    """Whether a texture command starts an executor: for a method with workers, or a named scheduler.
+
+    A named scheduler is always connected to, so a wrong address fails whatever the method.
+    """
+    from chaosynth.texture.pipeline import uses_workers
+
+    return bool(scheduler) or uses_workers(params)
+
+
+def progress_unit(params: PredictParams) -> str:
+    """What a texture command's progress bar counts: ``frames`` (coherent) or ``patches``."""
+    return "frames" if params.method == "coherent" else "patches"
 
 
 def is_video(path: Path) -> bool:

@@ -93,10 +93,11 @@ def command(
     last frame (or --start).  Each PATCHxPATCH neighbourhood is one multivariate
     series (one channel per pixel and colour), embedded and predicted jointly.
     """
+    from chaosynth.cli.common import needs_executor, progress_unit
     from chaosynth.io.atomic import check_output
     from chaosynth.io.video import VideoWriter, output_kind, read_video
     from chaosynth.parallel import make_executor
-    from chaosynth.texture.pipeline import synthesize_texture, uses_workers
+    from chaosynth.texture.pipeline import synthesize_texture
 
     t_start = time.perf_counter()
     inp = Path(input)
@@ -128,9 +129,8 @@ def command(
         quiet,
     )
     t_read = time.perf_counter()
-    # a named scheduler is always connected to (a wrong address fails here, whatever the method)
-    executor, close = make_executor(jobs, scheduler) if (scheduler or uses_workers(params)) else (None, _no_op)
-    bar = Progress("frames" if params.method == "coherent" else "patches", quiet)
+    executor, close = make_executor(jobs, scheduler) if needs_executor(params, scheduler) else (None, _no_op)
+    bar = Progress(progress_unit(params), quiet)
     try:
         new, stats = synthesize_texture(
             clip.frames,
