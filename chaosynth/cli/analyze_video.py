@@ -42,6 +42,8 @@ def analyze_video(
 
     p = input_file(path, folder_ok=True)
     clip = read_video(p, gray=gray)
+    for line in clip.notes:
+        info(f"note: {line}", quiet)
     res = analyse(
         clip.frames,
         source=p,

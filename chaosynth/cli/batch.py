@@ -114,6 +114,8 @@ def process_clip(
 
     t0 = time.perf_counter()
     clip = read_video(inp, gray=gray)
+    for line in clip.notes:
+        info(f"note: {line}", quiet)
     t_read = time.perf_counter()
     bar = Progress(f"{inp.name} {progress_unit(params)}", quiet)
     try:

@@ -317,6 +317,7 @@ def _video(
     frames, notes = E.prepare_frames(clip.frames, crop=crop, downscale=downscale, gray=gray and not clip.is_gray)
     if max_frames is not None and clip.n_frames >= max_frames:
         notes.insert(0, f"first {max_frames} frames read")
+    notes[:0] = clip.notes
     t, h, w, c = frames.shape
     info(
         f"{inp.name}: {clip.n_frames} frames {clip.width}x{clip.height}x{clip.channels}"

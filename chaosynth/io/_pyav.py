@@ -76,6 +76,13 @@ def _fps_of(stream) -> float:
 # --------------------------------------------------------------------------- decoding
 
 
+#: A stream one frame shorter than its header is read with a note when at least this many frames
+#: decode (below, as truncated).  Clips trimmed from a longer H.264 stream can end in a B-frame
+#: whose reference was cut away: the shared HD flame clip has 117 packets and 116 decodable frames,
+#: and refusing it refused a clip every player shows.
+MIN_FRAMES_FOR_LOST_LAST = 10
+
+
 class _AVSource:
     """A container opened with PyAV; yields decoded frames as arrays."""
 
@@ -83,6 +90,7 @@ class _AVSource:
         import av
 
         self.path = path
+        self.notes: list[str] = []  # what a reader should tell its user (e.g. a final frame that does not decode)
         try:
             self.container = av.open(_name(path), mode="r")
         except FileNotFoundError:
@@ -208,10 +216,16 @@ class _AVSource:
         expected = self._expected_end()
         if expected is not None and end is not None:
             got = end - (start or 0.0)
-            if got < expected - (0.75 * period + 0.001 * expected):
+            slack = 0.75 * period + 0.001 * expected
+            if got < expected - slack - period or (got < expected - slack and n < MIN_FRAMES_FOR_LOST_LAST):
                 raise InputError(
                     f"{path}: truncated or damaged: decoded {n} frames covering {got:.2f} s "
                     f"of the {expected:.2f} s the header announces"
+                )
+            if got < expected - slack:  # one frame short: a last frame that does not decode
+                self.notes.append(
+                    f"{path.name}: its last frame does not decode ({n} frames read, {got:.2f} s of the "
+                    f"{expected:.2f} s the header announces); the {n} are used"
                 )
 
 

@@ -47,12 +47,16 @@ class Clip:
     timestamps : np.ndarray [shape=(T,)] or None
         Presentation time of each frame in seconds, when the container has them.
         On variable-frame-rate files (``tree.avi``) they are irregular.
+    notes : tuple of str
+        What the reader found and worked round, one line each (a last frame
+        that does not decode); the commands print them unless ``--quiet``.
     """
 
     frames: np.ndarray
     fps: float
     source: Path
     timestamps: np.ndarray | None = None
+    notes: tuple[str, ...] = ()
 
     @property
     def n_frames(self) -> int:
@@ -221,6 +225,8 @@ def iter_video_frames(
     InputError
         Missing, unreadable, corrupt or truncated file, no frames, or frames of
         different sizes (raised when reached; earlier frames have been yielded).
+        A last frame that does not decode is skipped as in :func:`read_video`
+        (which reports it in ``Clip.notes``).
 
     Examples
     --------
@@ -276,7 +282,9 @@ def read_video(path: str | os.PathLike[str], *, gray: bool = False, max_frames: 
     ------
     InputError
         Missing file, unreadable or corrupt file, truncated file (fewer frames
-        than the header announces), zero frames, frames of different sizes.
+        than the header announces; a stream of 10 frames or more whose only
+        missing frame is the last is read, with a line in ``Clip.notes``),
+        zero frames, frames of different sizes.
     ParameterError
         ``max_frames`` not a positive integer.
 
@@ -330,7 +338,8 @@ def read_video(path: str | os.PathLike[str], *, gray: bool = False, max_frames: 
     if video.ndim == 3:
         video = video[..., None]
     stamps = None if any(t is None for t in times) else np.asarray(times, dtype=np.float64)
-    return Clip(frames=video, fps=fps, source=Path(path), timestamps=stamps)
+    notes = tuple(getattr(src, "notes", ()))
+    return Clip(frames=video, fps=fps, source=Path(path), timestamps=stamps, notes=notes)
 
 
 def probe_video(path: str | os.PathLike[str]) -> VideoInfo:
