@@ -620,14 +620,19 @@ def synthesize_coherent(
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
-    # blends of two moments stay on the palette (not flames): decides the fades, feathers and junction forecast
-    on_palette = blend_off_palette(frames) <= 0.001 if (p.fade is None or p.hold + p.handover) else True
+    strips = int(patch) < H and (use_strips(frames) if p.strips is None else bool(p.strips))
+    # blends of two moments pass for the texture (not flames): decides the fades, feathers, dissolves and the
+    # junction forecast.  Colour flames are known by blends that leave the palette, grey ones by their strips:
+    # on the full HD flame in grey (its black background keeps the forecast's contrast, which the crop's
+    # loses) the forecast junction showed the last source frame as a ghost over the first five new frames
+    on_palette = (
+        (not strips and blend_off_palette(frames) <= 0.001) if (p.fade is None or p.hold + p.handover) else True
+    )
     fade = (1 if on_palette else 0) if p.fade is None else p.fade
     feather = (0.01 if fade == 0 else 0.0) if p.feather is None else p.feather
     cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
-    strips = patch < H and (use_strips(frames) if p.strips is None else bool(p.strips))
     p = replace(p, strips=strips)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0

@@ -280,22 +280,35 @@ def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     return size, default_overlap(size)
 
 
+#: Pixels per frame (about 160 x 90) on which :func:`blend_off_palette` judges a clip's palette.
+PALETTE_SAMPLE = 14_400
+
+
 def blend_off_palette(frames: np.ndarray, *, pairs: int = 12) -> float:
     """Share of pixels off the clip's palette when two of its moments are averaged.
 
     Evenly spread pairs of frames half a clip apart are blended 50/50 and
-    scored by :func:`chaosynth.metrics.off_palette` against the clip (on
-    every other pixel).  Grey clips give 0.  Measured: HD flame crop 8.2%
-    (white-yellow over dark red makes pink-grey a flame never shows),
-    its 320x180 downscale 1.8%, fire5 0.03%, tree, ocean, flag 0.00%.
+    scored by :func:`chaosynth.metrics.off_palette` against the clip, on
+    about :data:`PALETTE_SAMPLE` pixels of each frame (every other pixel or
+    sparser).  Grey clips give 0.  Measured: HD flame crop 8.2% (white-yellow
+    over dark red makes pink-grey a flame never shows), its 320x180 downscale
+    1.8%, the full 1280x720 frame 0.5%, fire5 0.03%, tree, ocean, flag 0.00%.
+
+    The sample is fixed because the palette is the set of chroma bins some
+    source pixel falls in: every other pixel of the full HD frame (27 million
+    source pixels) reaches nearly every bin a blend can make, and the
+    full-frame flame scored 0.0, was rendered with fades and a forecast
+    junction, and showed its last source frame as a ghost over the first
+    five new frames.
     """
     if frames.shape[-1] != 3 or frames.shape[0] < 2:
         return 0.0
     from chaosynth.metrics import off_palette
 
-    t = frames.shape[0]
+    t, h, w = frames.shape[:3]
     a = np.linspace(0, t - 1, min(pairs, t), dtype=np.int64)
     b = (a + t // 2) % t
-    sub = frames[:, ::2, ::2]
+    step = max(2, int(round(np.sqrt(h * w / PALETTE_SAMPLE))))
+    sub = frames[:, ::step, ::step]
     mix = ((sub[a].astype(np.float32) + sub[b]) / 2.0).round().astype(np.uint8)
     return float(off_palette(sub, mix))

@@ -447,6 +447,17 @@ def test_strips_span_the_height_and_leave_no_horizontal_join():
     assert np.abs(squares.astype(int) - squares[:, :1]).max() > 10
 
 
+def test_grey_strips_are_rendered_as_flames():
+    # grey blends never leave the palette, so grey flames are known by their strips: no fades, no dissolves,
+    # no forecast junction (which showed the last frame as a ghost on the full HD flame in grey)
+    streaks = _streaks(rise=2)
+    _, stats = synthesize_coherent(streaks, 10, params=CoherentParams(patch=16, overlap=6))
+    assert stats["strips"] and stats["settings"]["fade"] == 0 and stats["settings"]["feather"] > 0
+    lying = np.ascontiguousarray(np.swapaxes(streaks, 1, 2))
+    _, stats = synthesize_coherent(lying, 10, params=CoherentParams(patch=16, overlap=6))
+    assert not stats["strips"] and stats["settings"]["fade"] == 1 and stats["settings"]["feather"] == 0
+
+
 def test_strip_spans_merge_slivers_at_the_edges():
     from chaosynth.texture.coherent import _strip_spans
 
