@@ -37,7 +37,8 @@ Here the same ingredients choose *which source moment* each patch shows:
    take the frame's change over the cap (the other changes are cut, which
    keeps the source's grain), only where the two moments are alike (an
    edge at two places is not blended into a ghost: ``fade_structure``), unless blending moments leaves the clip's
-   palette (flames: there the cuts feather where no cut fits instead);
+   palette or the clip is rendered in strips (flames, in colour or grey: there the cuts feather where no cut
+   fits instead, and the junction is not forecast);
    straight steps left at a patch's end are blended into the feathered
    composite (:func:`chaosynth.texture.seams.mend_lines`).  Where the
    structures run up and down (flames) the patches are strips of the
