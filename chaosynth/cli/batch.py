@@ -144,6 +144,7 @@ def process_clip(
     return {
         **head,
         "fps": clip.fps,
+        "input_notes": list(clip.notes),
         **stats,
         "timing": {
             "read": round(t_read - t0, 3),

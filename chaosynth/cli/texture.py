@@ -168,6 +168,7 @@ def command(
         "start": s,
         "size": [clip.height, clip.width, clip.channels],
         "fps": rate,
+        "input_notes": list(clip.notes),
         **stats,
         "timing": {
             "read": round(t_read - t_start, 3),

@@ -232,7 +232,9 @@ def test_last_frame_lost_is_a_note(tmp_path, tree_frames):
     r = CliRunner().invoke(main, ["texture", str(short), "--frames", 60, "-o", str(out), "--json"])
     assert r.exit_code == 0, r.output
     assert "note: short.mkv: its last frame does not decode" in r.stderr
-    assert json.loads(r.stdout)["output_frames"] == 60
+    summary = json.loads(r.stdout)
+    assert summary["output_frames"] == 60 and len(summary["input_notes"]) == 1
+    assert "last frame does not decode" in summary["input_notes"][0]
     assert np.array_equal(read_video(out).frames[:39], tree_frames[:39])
     q = CliRunner().invoke(main, ["texture", str(short), "--frames", 60, "-o", str(out), "--force", "-q"])
     assert q.exit_code == 0 and q.stderr == ""
