@@ -11,7 +11,7 @@ import os
 import click
 
 from chaosynth.analysis import MAX_PIXELS, MIN_FRAMES, PATCH  # noqa: F401 - importable here as before
-from chaosynth.cli.options import emit_json, info
+from chaosynth.cli.options import emit_json, info, info_notes
 from chaosynth.errors import InputError
 
 
@@ -42,8 +42,7 @@ def analyze_video(
 
     p = input_file(path, folder_ok=True)
     clip = read_video(p, gray=gray)
-    for line in clip.notes:
-        info(f"note: {line}", quiet)
+    info_notes(clip.notes, quiet)
     res = analyse(
         clip.frames,
         source=p,

@@ -26,6 +26,7 @@ from chaosynth.cli.options import (
     emit_json,
     force_option,
     info,
+    info_notes,
     json_option,
     model_options,
     predict_params,
@@ -114,8 +115,7 @@ def process_clip(
 
     t0 = time.perf_counter()
     clip = read_video(inp, gray=gray)
-    for line in clip.notes:
-        info(f"note: {line}", quiet)
+    info_notes(clip.notes, quiet)
     t_read = time.perf_counter()
     bar = Progress(f"{inp.name} {progress_unit(params)}", quiet)
     try:

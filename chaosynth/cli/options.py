@@ -238,6 +238,12 @@ def info(msg: str, quiet: bool) -> None:
         click.echo(msg, err=True)
 
 
+def info_notes(notes: tuple[str, ...], quiet: bool) -> None:
+    """Print what the reader noted about an input (``Clip.notes``), a ``note:`` line each, unless ``quiet``."""
+    for line in notes:
+        info(f"note: {line}", quiet)
+
+
 class Progress:
     """A stderr progress bar fed through ``on_progress(done, total)`` callbacks."""
 

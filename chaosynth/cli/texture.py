@@ -15,6 +15,7 @@ from chaosynth.cli.options import (
     emit_json,
     force_option,
     info,
+    info_notes,
     json_option,
     model_options,
     predict_params,
@@ -107,8 +108,7 @@ def command(
         raise InputError(f"--overlap {overlap} must be smaller than --patch {patch}")
     params = predict_params(kw, standardize=presets.TEXTURE_STANDARDIZE)
     clip = read_video(inp, gray=gray, max_frames=input_frames)
-    for line in clip.notes:
-        info(f"note: {line}", quiet)
+    info_notes(clip.notes, quiet)
     t = clip.n_frames
     if t < 2:
         raise InputError(f"{inp.name}: has {t} frame(s); a clip needs at least {MIN_FRAMES} frames to model its motion")

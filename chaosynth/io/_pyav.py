@@ -216,13 +216,13 @@ class _AVSource:
         expected = self._expected_end()
         if expected is not None and end is not None:
             got = end - (start or 0.0)
-            slack = 0.75 * period + 0.001 * expected
-            if got < expected - slack - period or (got < expected - slack and n < MIN_FRAMES_FOR_LOST_LAST):
+            short = expected - (0.75 * period + 0.001 * expected) - got  # > 0: frames missing at the end
+            if short > period or (short > 0 and n < MIN_FRAMES_FOR_LOST_LAST):
                 raise InputError(
                     f"{path}: truncated or damaged: decoded {n} frames covering {got:.2f} s "
                     f"of the {expected:.2f} s the header announces"
                 )
-            if got < expected - slack:  # one frame short: a last frame that does not decode
+            if short > 0:  # one frame short: a last frame that does not decode
                 self.notes.append(
                     f"{path.name}: its last frame does not decode ({n} frames read, {got:.2f} s of the "
                     f"{expected:.2f} s the header announces); the {n} are used"

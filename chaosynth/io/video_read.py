@@ -113,6 +113,8 @@ def _rgb_to_gray(frame: np.ndarray) -> np.ndarray:
 class _PNGSource:
     """A folder of PNG frames, sorted by name (numbers compared as numbers; hidden files skipped)."""
 
+    notes: tuple[str, ...] = ()  # nothing a folder's reader works round (the video source's notes: _AVSource)
+
     def __init__(self, path: Path):
         self.path = path
         try:
@@ -338,8 +340,7 @@ def read_video(path: str | os.PathLike[str], *, gray: bool = False, max_frames: 
     if video.ndim == 3:
         video = video[..., None]
     stamps = None if any(t is None for t in times) else np.asarray(times, dtype=np.float64)
-    notes = tuple(getattr(src, "notes", ()))
-    return Clip(frames=video, fps=fps, source=Path(path), timestamps=stamps, notes=notes)
+    return Clip(frames=video, fps=fps, source=Path(path), timestamps=stamps, notes=tuple(src.notes))
 
 
 def probe_video(path: str | os.PathLike[str]) -> VideoInfo:
