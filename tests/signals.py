@@ -69,3 +69,11 @@ def tiny_sine_avi(path: Path, width: int = 16, frames: int = 20) -> Path:
     x = np.arange(width)[None, None, :, None]
     write_video(path, (120 + 90 * np.sin(t / 3 + x / 4)).astype(np.uint8).repeat(width, axis=1), 10)
     return path
+
+
+def packet_offsets(path: Path) -> list[int]:
+    """Byte offsets of the video packets in ``path``, in order (to cut a file inside a chosen frame's data)."""
+    import av
+
+    with av.open(str(path)) as c:
+        return sorted(p.pos for p in c.demux(c.streams.video[0]) if p.size)

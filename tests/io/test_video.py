@@ -18,6 +18,7 @@ from chaosynth.io.video import (
     read_video,
     write_video,
 )
+from signals import packet_offsets
 
 SHARED_CLIPS = {
     # relative path: (frames, height, width)
@@ -313,18 +314,6 @@ def test_truncated_written_file(tmp_path, rng, name):
         read_video(cut)
 
 
-def _packet_pos(path):
-    """Byte offsets of the video packets in ``path``, in order."""
-    import av
-
-    with av.open(str(path)) as c:
-        return sorted(p.pos for p in c.demux(c.streams.video[0]) if p.size)
-
-
-def _last_packet_pos(path):
-    return _packet_pos(path)[-1]
-
-
 def test_last_frame_lost_is_a_note(tmp_path, rng):
     # a stream whose last frame does not decode (the shared HD flame: 117 packets, 116 frames) is read
     # with a note; two or more frames short is still refused as truncated
@@ -333,7 +322,7 @@ def test_last_frame_lost_is_a_note(tmp_path, rng):
     write_video(full, frames, 25)
     data = full.read_bytes()
     one = tmp_path / "one_short.mkv"
-    one.write_bytes(data[: _last_packet_pos(full) + 16])  # into the last frame's data
+    one.write_bytes(data[: packet_offsets(full)[-1] + 16])  # into the last frame's data
     clip = read_video(one)
     assert clip.n_frames == 19
     assert np.array_equal(clip.frames, frames[:19])
@@ -341,14 +330,14 @@ def test_last_frame_lost_is_a_note(tmp_path, rng):
     assert sum(1 for _ in iter_video_frames(one)) == 19
     assert read_video(full).notes == ()
     three = tmp_path / "three_short.mkv"
-    three.write_bytes(data[: _packet_pos(full)[-3] + 16])
+    three.write_bytes(data[: packet_offsets(full)[-3] + 16])
     with pytest.raises(InputError, match="three_short.mkv: truncated"):
         read_video(three)
     # a short clip one frame short is not guessed at: refused
     small = tmp_path / "small.mkv"
     write_video(small, frames[:5], 25)
     cut = tmp_path / "small_cut.mkv"
-    cut.write_bytes(small.read_bytes()[: _last_packet_pos(small) + 16])
+    cut.write_bytes(small.read_bytes()[: packet_offsets(small)[-1] + 16])
     with pytest.raises(InputError, match="small_cut.mkv: truncated"):
         read_video(cut)
 

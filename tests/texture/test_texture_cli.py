@@ -8,6 +8,7 @@ from click.testing import CliRunner
 
 from chaosynth.cli.main import main
 from chaosynth.io.video import read_video, write_video
+from signals import packet_offsets
 
 
 @pytest.fixture(scope="module")
@@ -214,20 +215,12 @@ def test_worker_pool_started_only_for_the_method_that_uses_it(gray_clip, tmp_pat
     assert started == [2]
 
 
-def _last_packet_pos(path):
-    """Byte offset of the last video packet in ``path``."""
-    import av
-
-    with av.open(str(path)) as c:
-        return max(p.pos for p in c.demux(c.streams.video[0]) if p.size)
-
-
 def test_last_frame_lost_is_a_note(tmp_path, tree_frames):
     # a clip whose last frame does not decode is extended from the frames that do, with a note on stderr
     full = tmp_path / "full.mkv"
     write_video(full, tree_frames, 15)
     short = tmp_path / "short.mkv"
-    short.write_bytes(full.read_bytes()[: _last_packet_pos(full) + 16])  # into the last frame's data
+    short.write_bytes(full.read_bytes()[: packet_offsets(full)[-1] + 16])  # into the last frame's data
     out = tmp_path / "out.mkv"
     r = CliRunner().invoke(main, ["texture", str(short), "--frames", 60, "-o", str(out), "--json"])
     assert r.exit_code == 0, r.output
