@@ -32,7 +32,9 @@ Here the same ingredients choose *which source moment* each patch shows:
    early enough to fade;
 4. **render** — the chosen moment's pixels, joined to the placed ones along a
    low-error cut and corrected by the low frequencies of a feathered
-   composite (:mod:`chaosynth.texture.seams`); a patch that changes moment
+   composite (:mod:`chaosynth.texture.seams`), or, on strips, rebuilt in the
+   gradient domain so that a join's step is spread over tens of pixels
+   (``poisson``); a patch that changes moment
    cross-fades from its old track for a frame where a cut would
    take the frame's change over the cap (the other changes are cut, which
    keeps the source's grain), only where the two moments are alike (an
@@ -81,7 +83,7 @@ from chaosynth.texture.moments import (
     use_strips,
 )
 from chaosynth.texture.patches import PatchGrid
-from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines
+from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines, piece_gradients, screened_poisson
 
 __all__ = ["CoherentParams", "synthesize_coherent"]
 
@@ -155,7 +157,22 @@ class CoherentParams:
         Softening of the cuts: Gaussian sigma as a fraction of the overlap
         (at least one pixel; 0 = hard cuts).
     lowpass : float
-        Sigma of the brightness correction, as a fraction of the overlap.
+        Sigma of the brightness correction, as a fraction of the overlap,
+        where ``poisson`` is 0 (the low frequencies of the feathered
+        composite: it mends the brightness across a cut, not its step).
+    poisson : float or None
+        How far the step of a join is spread, as a fraction of the overlap
+        (:func:`chaosynth.texture.seams.screened_poisson`: each frame is
+        rebuilt from the gradients of the moments it shows, blended as the
+        cuts blend them, and kept near the composite); 0 = the brightness
+        correction ``lowpass`` instead.  ``None``: 1 where the clip is
+        rendered in strips (flames), 0 elsewhere.  Measured at 3x
+        (BENCHMARKS.md, "Joins in the gradient domain"): the flame crop's
+        seam score 1.22-1.33 over seeds 0-7 (mean 1.26) -> 1.13-1.24 (mean
+        1.18), the table's 1.25 -> 1.15, with the lowpass correction
+        as well 1.14-1.20 at seeds 0-3; on squares it spread the flag
+        crop's stripe edges (1.14 -> 1.26) and lowered the boiling water
+        crop's grain (0.94 -> 0.91).
     jitter : bool
         Shift the grid every frame.
     exact_cuts : bool
@@ -372,6 +389,7 @@ class CoherentParams:
     hold_tracks: bool = True
     w_drift: float = 20.0
     drift_tol: float = 0.15
+    poisson: float | None = None
 
     def __post_init__(self) -> None:
         for name in ("patch", "lag", "dim"):
@@ -407,9 +425,10 @@ class CoherentParams:
             "fade_structure",
             "w_drift",
             "drift_tol",
+            "poisson",
         ):
             v = getattr(self, name)
-            if v is None and name == "feather":
+            if v is None and name in ("feather", "poisson"):
                 continue
             if not isinstance(v, (int, float)) or isinstance(v, bool) or not np.isfinite(v) or v < 0:
                 raise ParameterError(f"{name}: expected a finite number >= 0, got {v!r}")
@@ -634,7 +653,8 @@ def synthesize_coherent(
     cover_track = (fade == 0) if p.cover_track is None else bool(p.cover_track)
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
-    p = replace(p, strips=strips)
+    poisson = (1.0 if strips else 0.0) if p.poisson is None else float(p.poisson)
+    p = replace(p, strips=strips, poisson=poisson)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
     pad_y = 0 if strips else pad  # strips span the frame's height: the grid drifts across only
@@ -798,6 +818,9 @@ def synthesize_coherent(
             soft = np.zeros((H, W, C), np.float32)
             soft_w = np.zeros((H, W, 1), np.float32)
             placed = np.zeros((H, W), bool)
+            if p.poisson > 0:  # the gradients of what is placed, blended as the pixels are
+                grad_x = np.zeros((H, W, C), np.float32)
+                grad_y = np.zeros((H, W, C), np.float32)
             if budget:
                 change = change0
             if drifting:
@@ -916,11 +939,16 @@ def synthesize_coherent(
                         fade_left[i] = 0
                 else:
                     fade_from[i] += 1
-                piece = src[c, y0:y1, x0:x1].astype(np.float32)
+                # (with the gradient-domain blend, one more row and column where the frame has them)
+                ye, xe = (min(y1 + 1, H), min(x1 + 1, W)) if p.poisson > 0 else (y1, x1)
+                piece = src[c, y0:ye, x0:xe].astype(np.float32)
                 if fade_left[i] > 0:  # the old track, still running (held at the clip's last frame)
                     a = fade_left[i] / (fade + 1.0)
-                    piece = _fade_mix(piece, src[int(fade_from[i]), y0:y1, x0:x1].astype(np.float32), a, tau)
+                    piece = _fade_mix(piece, src[int(fade_from[i]), y0:ye, x0:xe].astype(np.float32), a, tau)
                     fade_left[i] -= 1
+                if p.poisson > 0:
+                    gx_p, gy_p = piece_gradients(piece, y1 - y0, x1 - x0)
+                    piece = np.ascontiguousarray(piece[: y1 - y0, : x1 - x0], np.float32)
                 alpha = cut_mask(
                     piece,
                     canvas[y0:y1, x0:x1],
@@ -933,6 +961,9 @@ def synthesize_coherent(
                 if C > 1:  # the weight repeated over the channels: a broadcast over 3 channels is 2x slower
                     alpha = np.repeat(alpha, C, axis=-1)
                 canvas[y0:y1, x0:x1] = alpha * piece + (1 - alpha) * canvas[y0:y1, x0:x1]
+                if p.poisson > 0:
+                    grad_x[y0:y1, x0:x1] = alpha * gx_p + (1 - alpha) * grad_x[y0:y1, x0:x1]
+                    grad_y[y0:y1, x0:x1] = alpha * gy_p + (1 - alpha) * grad_y[y0:y1, x0:x1]
                 placed[y0:y1, x0:x1] = True
                 key = (y1 - y0, x1 - x0)
                 if key not in ramps:
@@ -940,13 +971,16 @@ def synthesize_coherent(
                     ramps_c[key] = np.repeat(ramps[key], C, axis=-1)
                 soft[y0:y1, x0:x1] += ramps_c[key] * piece
                 soft_w[y0:y1, x0:x1] += ramps[key]
-            feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
+            lowpass = p.lowpass if p.poisson == 0 else 0.0
+            feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or lowpass > 0) else None
             if p.mend and feathered is not None:  # straight steps left at the patches' far ends
                 shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
                 mend_lines(canvas, feathered, [x for b in shown for x in b[2:]], [y for b in shown for y in b[:2]])
-            if p.lowpass > 0 and feathered is not None:
+            if lowpass > 0 and feathered is not None:
                 diff = feathered - canvas
                 canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
+            if p.poisson > 0 and overlap > 0:  # the joins' steps spread in the gradient domain
+                canvas = screened_poisson(canvas, grad_x, grad_y, length=p.poisson * overlap)
             if k < n_fc:
                 canvas = jn.blend(k, canvas)
             if still_any:  # pixels no source moment changes stay exactly as they are (no blend reaches them)

@@ -7,8 +7,15 @@ blur of the old renderer); a hard cut shows a line.  As in image quilting
 patch is joined along the path of least squared difference through the
 overlap (:func:`min_cut`, dynamic programming), softened by a pixel
 (:func:`cut_mask`).  What remains is a difference in brightness across the
-cut; the renderer removes it with the low frequencies of a fully feathered
-composite (:func:`feather_weights`): out = cut + lowpass(feathered - cut).
+cut, and the cut's own step.  The renderer removes both in the gradient
+domain, as graph-cut textures and per-pixel video loops (Liao et al. 2013)
+do: the frame whose gradients are the shown moments' own, blended as the
+cuts blend them, and whose values stay near the composite
+(:func:`screened_poisson`, with :func:`piece_gradients`), so that a join's
+step is spread over tens of pixels, under the texture's own gradients.  The
+earlier correction, the low frequencies of a fully feathered composite
+(:func:`feather_weights`: out = cut + lowpass(feathered - cut)), mends the
+brightness but keeps the step, and remains reachable.
 """
 
 from __future__ import annotations
@@ -17,9 +24,19 @@ from functools import lru_cache
 
 import numpy as np
 
+from chaosynth.errors import ParameterError
 from chaosynth.texture.channels import channel_mean, channel_sum
 
-__all__ = ["blur_matrix", "cut_mask", "feather_weights", "mend_lines", "min_cut", "smooth_cut"]
+__all__ = [
+    "blur_matrix",
+    "cut_mask",
+    "feather_weights",
+    "mend_lines",
+    "min_cut",
+    "piece_gradients",
+    "screened_poisson",
+    "smooth_cut",
+]
 
 
 def min_cut(err: np.ndarray) -> np.ndarray:
@@ -275,3 +292,81 @@ def _mend_columns(c: np.ndarray, s: np.ndarray, lines: list[int], half: int, rat
         c0, c1 = max(0, x - half), min(n, x + half)
         w = (m[r0:r1, j][:, None] * ramp[c0 - (x - half) : c1 - (x - half)][None, :])[..., None]
         c[r0:r1, c0:c1] = (1.0 - w) * c[r0:r1, c0:c1] + w * s[r0:r1, c0:c1]
+
+
+def piece_gradients(ext: np.ndarray, h: int, w: int) -> tuple[np.ndarray, np.ndarray]:
+    """Forward differences of a patch, from the patch and the pixel beyond each edge.
+
+    Parameters
+    ----------
+    ext : np.ndarray [shape=(h or h + 1, w or w + 1, C)] float32
+        The patch with one more row and column where the frame has them.
+    h, w : int
+        The patch's own size.
+
+    Returns
+    -------
+    gx, gy : np.ndarray [shape=(h, w, C)] float32
+        ``gx[y, x] = ext[y, x + 1] - ext[y, x]`` and ``gy[y, x] = ext[y + 1, x] - ext[y, x]``;
+        0 where the pixel beyond is outside the frame (no pair there).
+    """
+    gx = np.zeros((h, w) + ext.shape[2:], np.float32)
+    gy = np.zeros_like(gx)
+    dx = np.diff(ext[:h], axis=1)
+    gx[:, : dx.shape[1]] = dx[:, :w]
+    dy = np.diff(ext[:, :w], axis=0)
+    gy[: dy.shape[0]] = dy[:h]
+    return gx, gy
+
+
+@lru_cache(maxsize=8)
+def _poisson_denominator(h: int, w: int, lam: float) -> np.ndarray:
+    """``lam`` plus the eigenvalues of the Neumann Laplacian in the DCT-II basis [shape=(h, w)] float32."""
+    ey = 2.0 - 2.0 * np.cos(np.pi * np.arange(h) / h)
+    ex = 2.0 - 2.0 * np.cos(np.pi * np.arange(w) / w)
+    return (lam + ey[:, None] + ex[None, :]).astype(np.float32)
+
+
+def screened_poisson(values: np.ndarray, gx: np.ndarray, gy: np.ndarray, *, length: float) -> np.ndarray:
+    """The image whose gradients are ``(gx, gy)`` and whose values stay near ``values``.
+
+    Minimizes ``sum (u[x+1] - u[x] - gx)^2 + sum (u[y+1] - u[y] - gy)^2 +
+    sum (u - values)^2 / length^2`` over the frame, edges free (Neumann),
+    exactly, by the discrete cosine transform.  Where ``values`` already has
+    the gradients it is returned unchanged; a step that the gradients lack
+    is spread over about ``length`` pixels either side.
+
+    Parameters
+    ----------
+    values : np.ndarray [shape=(H, W, C)] float32
+        The composite.
+    gx, gy : np.ndarray [shape=(H, W, C)] float32
+        The wanted forward differences along x and y (the last column of
+        ``gx`` and the last row of ``gy`` are not used: no pair there).
+    length : float
+        How far a step is spread, in pixels (> 0).
+
+    Returns
+    -------
+    np.ndarray [shape=(H, W, C)] float32
+    """
+    from scipy.fft import dctn, idctn
+
+    if not length > 0:
+        raise ParameterError(f"length: expected a number > 0, got {length!r}")
+    h, w = values.shape[:2]
+    gx = gx.copy()
+    gy = gy.copy()
+    gx[:, -1] = 0.0
+    gy[-1] = 0.0
+    div = gx.copy()  # the divergence, backward differences of the forward ones
+    div[:, 1:] -= gx[:, :-1]
+    div += gy
+    div[1:] -= gy[:-1]
+    lam = 1.0 / float(length) ** 2
+    den = _poisson_denominator(h, w, lam)
+    out = np.empty(values.shape, np.float32)
+    for ch in range(values.shape[2]):
+        rhs = lam * values[..., ch] - div[..., ch]
+        out[..., ch] = idctn(dctn(rhs, type=2, norm="ortho", workers=1) / den, type=2, norm="ortho", workers=1)
+    return out

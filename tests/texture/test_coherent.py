@@ -9,7 +9,15 @@ from chaosynth.errors import ParameterError
 from chaosynth.metrics import grain, seam_score
 from chaosynth.texture.coherent import CoherentParams, limit_change, synthesize_coherent
 from chaosynth.texture.moments import auto_patch, block_mean, correlation_length, patch_distance_tables
-from chaosynth.texture.seams import cut_mask, feather_weights, mend_lines, min_cut, smooth_cut
+from chaosynth.texture.seams import (
+    cut_mask,
+    feather_weights,
+    mend_lines,
+    min_cut,
+    piece_gradients,
+    screened_poisson,
+    smooth_cut,
+)
 
 
 def travelling_wave(t=48, size=48, period=16, speed=2, channels=1):
@@ -93,6 +101,8 @@ def test_random_noise_video_is_not_replayed():
         dict(w_drift=-1.0),
         dict(w_drift=float("nan")),
         dict(drift_tol=-0.1),
+        dict(poisson=-1.0),
+        dict(poisson=float("inf")),
     ],
 )
 def test_bad_settings_name_the_setting(bad):
@@ -152,6 +162,39 @@ def test_cut_mask_feathers_a_band_where_no_cut_fits():
     sliver = np.ones((12, 12), bool)[:, :5]  # a band over the whole of a 5-column patch keeps what is placed
     m = cut_mask(bright[:, :5], old[:, :5], sliver, soften=0, feather_err=50.0**2)
     assert (m == 0).all()
+
+
+def test_piece_gradients_of_a_plane_and_at_the_frame_edge():
+    y, x = np.mgrid[0:7, 0:9].astype(np.float32)
+    plane = (2 * x + 3 * y)[..., None]
+    gx, gy = piece_gradients(plane, 6, 8)  # one more row and column than the patch: every pair is known
+    assert gx.shape == gy.shape == (6, 8, 1)
+    assert np.all(gx == 2) and np.all(gy == 3)
+    gx, gy = piece_gradients(plane[:6, :8], 6, 8)  # at the frame's edge: no pair beyond it
+    assert np.all(gx[:, :-1] == 2) and np.all(gx[:, -1] == 0)
+    assert np.all(gy[:-1] == 3) and np.all(gy[-1] == 0)
+
+
+def test_screened_poisson_keeps_a_consistent_frame_and_spreads_a_step():
+    import cv2
+
+    rng = np.random.default_rng(0)
+    a = np.stack([cv2.GaussianBlur(rng.normal(size=(40, 60)).astype(np.float32), (0, 0), 2) for _ in range(2)], -1)
+    a = 100 + 50 * a
+    gx, gy = piece_gradients(a, 40, 60)
+    # gradients and values that agree: the frame comes back
+    assert np.abs(screened_poisson(a, gx, gy, length=8) - a).max() < 1e-3
+    # a step of 20 levels the gradients do not have (a join of two moments): spread, not kept
+    b = a.copy()
+    b[:, 30:] += 20
+    u = screened_poisson(b, gx, gy, length=8)
+    added = u - a
+    assert np.abs(np.diff(added, axis=1)).max() < 2.0  # 20 at the join before
+    assert abs(float(u.mean() - b.mean())) < 1e-3  # the mean brightness is kept
+    assert np.abs(u - b)[:, :3].max() < 1.0 and np.abs(u - b)[:, -3:].max() < 1.0  # far from the join: as it was
+    assert np.abs(added - added[:1]).max() < 1e-3  # a step down the whole height is spread across only
+    with pytest.raises(ParameterError, match="length"):
+        screened_poisson(a, gx, gy, length=0)
 
 
 def test_feather_weights_ramp():
@@ -453,9 +496,11 @@ def test_grey_strips_are_rendered_as_flames():
     streaks = _streaks(rise=2)
     _, stats = synthesize_coherent(streaks, 10, params=CoherentParams(patch=16, overlap=6))
     assert stats["strips"] and stats["settings"]["fade"] == 0 and stats["settings"]["feather"] > 0
+    assert stats["settings"]["poisson"] == 1.0  # and their joins are spread in the gradient domain
     lying = np.ascontiguousarray(np.swapaxes(streaks, 1, 2))
     _, stats = synthesize_coherent(lying, 10, params=CoherentParams(patch=16, overlap=6))
     assert not stats["strips"] and stats["settings"]["fade"] == 1 and stats["settings"]["feather"] == 0
+    assert stats["settings"]["poisson"] == 0.0
 
 
 def test_strip_spans_merge_slivers_at_the_edges():
