@@ -7,15 +7,17 @@ blur of the old renderer); a hard cut shows a line.  As in image quilting
 patch is joined along the path of least squared difference through the
 overlap (:func:`min_cut`, dynamic programming), softened by a pixel
 (:func:`cut_mask`).  What remains is a difference in brightness across the
-cut, and the cut's own step.  The renderer removes both in the gradient
-domain, as graph-cut textures and per-pixel video loops (Liao et al. 2013)
-do: the frame whose gradients are the shown moments' own, blended as the
-cuts blend them, and whose values stay near the composite
+cut, and the cut's own step.  On strips (flames) the renderer removes both
+in the gradient domain, as graph-cut textures and per-pixel video loops
+(Liao et al. 2013) do: the frame whose gradients are the shown moments' own,
+blended as the cuts blend them, and whose values stay near the composite
 (:func:`screened_poisson`, with :func:`piece_gradients`), so that a join's
-step is spread over tens of pixels, under the texture's own gradients.  The
-earlier correction, the low frequencies of a fully feathered composite
-(:func:`feather_weights`: out = cut + lowpass(feathered - cut)), mends the
-brightness but keeps the step, and remains reachable.
+step is spread over tens of pixels, under the texture's own gradients.  On
+square patches it keeps the low frequencies of a fully feathered composite
+(:func:`feather_weights`: out = cut + lowpass(feathered - cut)), which mends
+the brightness but keeps the step: there the gradient-domain join spread the
+flag crop's straight stripe edges (BENCHMARKS.md, "Joins in the gradient
+domain").
 """
 
 from __future__ import annotations
