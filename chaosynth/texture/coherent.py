@@ -80,6 +80,7 @@ from chaosynth.texture.moments import (
     clip_lag_dim,
     default_overlap,
     patch_distance_tables,
+    strip_size,
     use_strips,
 )
 from chaosynth.texture.patches import PatchGrid
@@ -121,7 +122,8 @@ class CoherentParams:
     ----------
     patch, overlap : int or None
         Patch size and overlap in pixels; ``None``: from the content
-        (:func:`chaosynth.texture.moments.auto_patch`).
+        (:func:`chaosynth.texture.moments.auto_patch`; strips are wider,
+        :func:`chaosynth.texture.moments.strip_size`).
     factor : int or None
         Block size of the patch states; ``None``: ``max(4, patch // 8)``, so a
         state holds at most about 8 x 8 blocks whatever the patch size.
@@ -639,8 +641,11 @@ def synthesize_coherent(
     else:
         patch = p.patch
         overlap = default_overlap(patch) if p.overlap is None else p.overlap
-    factor = max(4, int(patch) // 8) if p.factor is None else p.factor
     strips = int(patch) < H and (use_strips(frames) if p.strips is None else bool(p.strips))
+    if strips and p.patch is None:  # strips are wider than the square patches, with a wider band
+        patch, ov = strip_size(int(patch), W)
+        overlap = ov if p.overlap is None or p.overlap >= patch else p.overlap
+    factor = max(4, int(patch) // 8) if p.factor is None else p.factor
     # blends of two moments pass for the texture (not flames): decides the fades, feathers, dissolves and the
     # junction forecast.  Colour flames are known by blends that leave the palette, grey ones by their strips:
     # on the full HD flame in grey (its black background keeps the forecast's contrast, which the crop's

@@ -39,6 +39,7 @@ __all__ = [
     "correlation_length",
     "default_overlap",
     "patch_distance_tables",
+    "strip_size",
 ]
 
 #: Smallest and largest automatic patch size (pixels).
@@ -50,6 +51,10 @@ STRIP_ANISOTROPY = 1.6
 #: ... unless a sideways shift explains its frame-to-frame change this much better than an up-down one
 #: (:func:`sideways_motion`; a grating moving across: 0.0; the flames 1.01-1.03)
 STRIP_SIDEWAYS = 0.9
+#: strips are this many times the square patch :func:`auto_patch` gives, and overlap by this share of their
+#: width (:func:`strip_size`)
+STRIP_WIDEN = 1.25
+STRIP_OVERLAP = 5 / 12
 
 
 def block_mean(frames: np.ndarray, factor: int) -> np.ndarray:
@@ -278,6 +283,25 @@ def auto_patch(frames: np.ndarray) -> tuple[int, int]:
     size = int(np.clip(size, *PATCH_RANGE))
     size = max(2, min(size, max(h, w)))
     return size, default_overlap(size)
+
+
+def strip_size(patch: int, width: int) -> tuple[int, int]:
+    """Width and overlap of the strips that replace square patches of ``patch`` px on a frame ``width`` wide.
+
+    ``STRIP_WIDEN`` times the patch (at most half the frame's width, at
+    least the patch), overlapping by ``STRIP_OVERLAP`` of it.  With the
+    joins in the gradient domain, fewer and wider joins give the cuts room
+    to follow the flames' own edges and spread each step further.  Measured
+    at 3x (BENCHMARKS.md, "Wider strips"): the flame crop's seam score over
+    seeds 0-7 went 1.13-1.24 (mean 1.18; 59-px strips overlapping by 22) ->
+    1.12-1.16 (mean 1.14; 74 px by 31), the flame 320x180's over seeds 0-3
+    1.13-1.15 -> 1.10-1.13 (39 by 15 -> 49 by 20), near-copies 0-3%.
+    Wider still (96 by 48 on the crop) scored 1.20-1.31; the wider band alone
+    (59 by 30) 1.13-1.17.
+    """
+    strip = int(round(STRIP_WIDEN * patch))
+    strip = max(int(patch), min(strip, width // 2))
+    return strip, (max(1, int(round(STRIP_OVERLAP * strip))) if strip > 2 else 0)
 
 
 #: Pixels per frame (about 160 x 90) on which :func:`blend_off_palette` judges a clip's palette.
