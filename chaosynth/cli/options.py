@@ -85,14 +85,14 @@ def texture_grid_options(f: F) -> F:
             type=click.IntRange(min=2),
             default=None,
             help="Patch size in pixels (default: from the clip's spatial correlation length for "
-            "--method coherent, 25 for kernel).",
+            "--method coherent, strips of the frame's height 1.25 times as wide on flames; 25 for kernel).",
         ),
         click.option(
             "--overlap",
             type=click.IntRange(min=0),
             default=None,
-            help="Overlap of neighbouring patches (default: 3/8 of the patch for coherent, 10 for kernel; "
-            "0 = the paper's tiling).",
+            help="Overlap of neighbouring patches (default: 3/8 of the patch for coherent, 5/12 of a "
+            "strip; 10 for kernel; 0 = the paper's tiling).",
         ),
         jobs_option(),
         click.option(

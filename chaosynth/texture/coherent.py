@@ -171,8 +171,9 @@ class CoherentParams:
         rendered in strips (flames), 0 elsewhere.  Measured at 3x
         (BENCHMARKS.md, "Joins in the gradient domain"): the flame crop's
         seam score 1.22-1.33 over seeds 0-7 (mean 1.26) -> 1.13-1.24 (mean
-        1.18), the table's 1.25 -> 1.15, with the lowpass correction
-        as well 1.14-1.20 at seeds 0-3; on squares it spread the flag
+        1.18), the table's 1.25 -> 1.15 (an experiment that kept the
+        lowpass correction as well: 1.14-1.20 at seeds 0-3; here a
+        ``poisson`` above 0 turns ``lowpass`` off); on squares it spread the flag
         crop's stripe edges (1.14 -> 1.26) and lowered the boiling water
         crop's grain (0.94 -> 0.91).
     jitter : bool
@@ -659,7 +660,9 @@ def synthesize_coherent(
     p = replace(p, patch=patch, overlap=overlap, factor=factor, fade=fade, feather=feather, cover_track=cover_track)
     patch, overlap, factor, fade = int(patch), int(overlap), int(factor), int(fade)
     poisson = (1.0 if strips else 0.0) if p.poisson is None else float(p.poisson)
-    p = replace(p, strips=strips, poisson=poisson)
+    poisson = poisson if overlap > 0 else 0.0  # no overlap, no joins to spread
+    # the settings report what runs: with the gradient-domain join, no low-frequency correction
+    p = replace(p, strips=strips, poisson=poisson, lowpass=p.lowpass if poisson == 0 else 0.0)
     stride = patch - overlap
     pad = stride if (p.jitter and stride > 1) else 0
     pad_y = 0 if strips else pad  # strips span the frame's height: the grid drifts across only
@@ -976,7 +979,7 @@ def synthesize_coherent(
                     ramps_c[key] = np.repeat(ramps[key], C, axis=-1)
                 soft[y0:y1, x0:x1] += ramps_c[key] * piece
                 soft_w[y0:y1, x0:x1] += ramps[key]
-            lowpass = p.lowpass if p.poisson == 0 else 0.0
+            lowpass = p.lowpass
             feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or lowpass > 0) else None
             if p.mend and feathered is not None:  # straight steps left at the patches' far ends
                 shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
@@ -984,7 +987,7 @@ def synthesize_coherent(
             if lowpass > 0 and feathered is not None:
                 diff = feathered - canvas
                 canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
-            if p.poisson > 0 and overlap > 0:  # the joins' steps spread in the gradient domain
+            if p.poisson > 0:  # the joins' steps spread in the gradient domain
                 canvas = screened_poisson(canvas, grad_x, grad_y, length=p.poisson * overlap)
             if k < n_fc:
                 canvas = jn.blend(k, canvas)

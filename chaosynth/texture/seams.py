@@ -312,6 +312,8 @@ def piece_gradients(ext: np.ndarray, h: int, w: int) -> tuple[np.ndarray, np.nda
         ``gx[y, x] = ext[y, x + 1] - ext[y, x]`` and ``gy[y, x] = ext[y + 1, x] - ext[y, x]``;
         0 where the pixel beyond is outside the frame (no pair there).
     """
+    if ext.shape[0] not in (h, h + 1) or ext.shape[1] not in (w, w + 1):
+        raise ParameterError(f"ext: expected {h} or {h + 1} rows and {w} or {w + 1} columns, got shape {ext.shape}")
     gx = np.zeros((h, w) + ext.shape[2:], np.float32)
     gy = np.zeros_like(gx)
     dx = np.diff(ext[:h], axis=1)
@@ -326,7 +328,9 @@ def _poisson_denominator(h: int, w: int, lam: float) -> np.ndarray:
     """``lam`` plus the eigenvalues of the Neumann Laplacian in the DCT-II basis [shape=(h, w)] float32."""
     ey = 2.0 - 2.0 * np.cos(np.pi * np.arange(h) / h)
     ex = 2.0 - 2.0 * np.cos(np.pi * np.arange(w) / w)
-    return (lam + ey[:, None] + ex[None, :]).astype(np.float32)
+    den = (lam + ey[:, None] + ex[None, :]).astype(np.float32)
+    den.setflags(write=False)  # shared by every caller (cached)
+    return den
 
 
 def screened_poisson(values: np.ndarray, gx: np.ndarray, gy: np.ndarray, *, length: float) -> np.ndarray:
@@ -354,8 +358,8 @@ def screened_poisson(values: np.ndarray, gx: np.ndarray, gy: np.ndarray, *, leng
     """
     from scipy.fft import dctn, idctn
 
-    if not length > 0:
-        raise ParameterError(f"length: expected a number > 0, got {length!r}")
+    if not (np.isfinite(length) and length > 0):
+        raise ParameterError(f"length: expected a finite number > 0, got {length!r}")
     h, w = values.shape[:2]
     gx = gx.copy()
     gy = gy.copy()

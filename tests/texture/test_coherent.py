@@ -193,8 +193,24 @@ def test_screened_poisson_keeps_a_consistent_frame_and_spreads_a_step():
     assert abs(float(u.mean() - b.mean())) < 1e-3  # the mean brightness is kept
     assert np.abs(u - b)[:, :3].max() < 1.0 and np.abs(u - b)[:, -3:].max() < 1.0  # far from the join: as it was
     assert np.abs(added - added[:1]).max() < 1e-3  # a step down the whole height is spread across only
-    with pytest.raises(ParameterError, match="length"):
-        screened_poisson(a, gx, gy, length=0)
+    for bad in (0, float("inf")):
+        with pytest.raises(ParameterError, match="length"):
+            screened_poisson(a, gx, gy, length=bad)
+    with pytest.raises(ParameterError, match="ext"):
+        piece_gradients(a[:38], 40, 60)
+
+
+def test_gradient_domain_join_in_colour_with_fades_and_without_overlap():
+    """Colour strips with fades render, deterministically; with no overlap there is no join to spread."""
+    streaks = np.repeat(_streaks(rise=2), 3, axis=-1)
+    streaks[..., 0] = np.clip(streaks[..., 0].astype(int) + 30, 0, 255)  # a colour that is not grey
+    params = CoherentParams(patch=16, overlap=6, strips=True, fade=2)
+    one, stats = synthesize_coherent(streaks, 20, params=params)
+    two, _ = synthesize_coherent(streaks, 20, params=params)
+    assert stats["settings"]["poisson"] == 1.0 and stats["settings"]["lowpass"] == 0.0  # what runs is reported
+    assert one.shape == (20, 48, 48, 3) and np.array_equal(one, two)
+    _, stats = synthesize_coherent(streaks, 5, params=CoherentParams(patch=16, overlap=0, strips=True))
+    assert stats["settings"]["poisson"] == 0.0
 
 
 def test_feather_weights_ramp():
