@@ -635,17 +635,12 @@ def synthesize_coherent(
     t0 = time.perf_counter()
     if on_stage:
         on_stage("measuring the clip: patch size, distances between moments, lag and dimension")
-    # the automatic settings, resolved once (the stats report them)
-    if p.patch is None:
-        patch, ov = auto_patch(frames)
-        overlap = ov if p.overlap is None or p.overlap >= patch else p.overlap
-    else:
-        patch = p.patch
-        overlap = default_overlap(patch) if p.overlap is None else p.overlap
+    # the automatic settings, resolved once (the stats report them); a given overlap is kept where it fits
+    patch, ov = auto_patch(frames) if p.patch is None else (p.patch, default_overlap(p.patch))
     strips = int(patch) < H and (use_strips(frames) if p.strips is None else bool(p.strips))
     if strips and p.patch is None:  # strips are wider than the square patches, with a wider band
         patch, ov = strip_size(int(patch), W)
-        overlap = ov if p.overlap is None or p.overlap >= patch else p.overlap
+    overlap = p.overlap if p.overlap is not None and p.overlap < patch else ov
     factor = max(4, int(patch) // 8) if p.factor is None else p.factor
     # blends of two moments pass for the texture (not flames): decides the fades, feathers, dissolves and the
     # junction forecast.  Colour flames are known by blends that leave the palette, grey ones by their strips:
@@ -979,12 +974,11 @@ def synthesize_coherent(
                     ramps_c[key] = np.repeat(ramps[key], C, axis=-1)
                 soft[y0:y1, x0:x1] += ramps_c[key] * piece
                 soft_w[y0:y1, x0:x1] += ramps[key]
-            lowpass = p.lowpass
-            feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or lowpass > 0) else None
+            feathered = soft / np.maximum(soft_w, 1e-6) if overlap > 0 and (p.mend or p.lowpass > 0) else None
             if p.mend and feathered is not None:  # straight steps left at the patches' far ends
                 shown = [b for b in boxes if b[3] > b[2] and b[1] > b[0]]
                 mend_lines(canvas, feathered, [x for b in shown for x in b[2:]], [y for b in shown for y in b[:2]])
-            if lowpass > 0 and feathered is not None:
+            if p.lowpass > 0 and feathered is not None:
                 diff = feathered - canvas
                 canvas += cv2.GaussianBlur(diff, (0, 0), sigma, borderType=cv2.BORDER_REPLICATE).reshape(canvas.shape)
             if p.poisson > 0:  # the joins' steps spread in the gradient domain

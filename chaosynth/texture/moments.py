@@ -243,9 +243,9 @@ def use_strips(frames: np.ndarray) -> bool:
     return vertical_grain(frames) >= STRIP_ANISOTROPY and sideways_motion(frames) >= STRIP_SIDEWAYS
 
 
-def default_overlap(patch: int) -> int:
-    """The coherent renderer's overlap for a patch size: 3/8 of it (at least 1; 0 for patches under 3 px)."""
-    return max(1, int(round(0.375 * patch))) if patch > 2 else 0
+def default_overlap(patch: int, *, share: float = 0.375) -> int:
+    """The coherent renderer's overlap for a patch size: ``share`` of it, 3/8 unless given (at least 1; 0 under 3 px)."""
+    return max(1, int(round(share * patch))) if patch > 2 else 0
 
 
 def frame_fraction(side: int) -> float:
@@ -301,7 +301,7 @@ def strip_size(patch: int, width: int) -> tuple[int, int]:
     """
     strip = int(round(STRIP_WIDEN * patch))
     strip = max(int(patch), min(strip, width // 2))
-    return strip, (max(1, int(round(STRIP_OVERLAP * strip))) if strip > 2 else 0)
+    return strip, default_overlap(strip, share=STRIP_OVERLAP)
 
 
 #: Pixels per frame (about 160 x 90) on which :func:`blend_off_palette` judges a clip's palette.

@@ -361,13 +361,10 @@ def screened_poisson(values: np.ndarray, gx: np.ndarray, gy: np.ndarray, *, leng
     if not (np.isfinite(length) and length > 0):
         raise ParameterError(f"length: expected a finite number > 0, got {length!r}")
     h, w = values.shape[:2]
-    gx = gx.copy()
-    gy = gy.copy()
-    gx[:, -1] = 0.0
-    gy[-1] = 0.0
-    div = gx.copy()  # the divergence, backward differences of the forward ones
+    div = gx.copy()  # the divergence, backward differences of the forward ones (none beyond the edges)
+    div[:, -1] = 0.0
     div[:, 1:] -= gx[:, :-1]
-    div += gy
+    div[:-1] += gy[:-1]
     div[1:] -= gy[:-1]
     lam = 1.0 / float(length) ** 2
     den = _poisson_denominator(h, w, lam)
